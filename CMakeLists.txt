@@ -1,0 +1,113 @@
+cmake_minimum_required(VERSION 3.21)
+# The one version source: everything else (version.hpp, the package version file, fulcrum.pc) is
+# generated from it.
+project(fulcrum VERSION 0.1.0 DESCRIPTION "Generic algorithms for robot-assisted minimally invasive surgery" LANGUAGES CXX)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+option(FULCRUM_BUILD_TESTS "Build fulcrum's tests" ${PROJECT_IS_TOP_LEVEL})
+option(FULCRUM_BUILD_BENCHMARKS "Build fulcrum's benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(FULCRUM_BUILD_EXAMPLES "Build fulcrum's examples" ${PROJECT_IS_TOP_LEVEL})
+option(FULCRUM_INSTALL "Generate fulcrum's install and export rules" ${PROJECT_IS_TOP_LEVEL})
+option(FULCRUM_WARNINGS_AS_ERRORS "Treat warnings in fulcrum's own tests, examples and benchmarks as errors" OFF)
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CHOLMOD REQUIRED)
+
+# ---------------------------------------------------------------------------------------------------
+# Generated headers
+set(FULCRUM_GENERATED_INCLUDE_DIR "${PROJECT_BINARY_DIR}/generated/include")
+configure_file(cmake/version.hpp.in "${FULCRUM_GENERATED_INCLUDE_DIR}/fulcrum/core/version.hpp" @ONLY)
+
+# ---------------------------------------------------------------------------------------------------
+# One INTERFACE target per module. Include direction (DESIGN.md): core <- kinematics, trajectory, fem,
+# io <- task <- skill; core, kinematics <- vision; fem <- haptics.
+set(FULCRUM_MODULES core kinematics trajectory fem io task skill vision haptics)
+set(fulcrum_deps_core Eigen3::Eigen)
+set(fulcrum_deps_kinematics fulcrum_core)
+set(fulcrum_deps_trajectory fulcrum_core)
+set(fulcrum_deps_fem fulcrum_core SuiteSparse::CHOLMOD)
+set(fulcrum_deps_io fulcrum_core)
+set(fulcrum_deps_task fulcrum_core fulcrum_trajectory fulcrum_io)
+set(fulcrum_deps_skill fulcrum_task fulcrum_trajectory fulcrum_kinematics fulcrum_io)
+set(fulcrum_deps_vision fulcrum_core fulcrum_kinematics)
+set(fulcrum_deps_haptics fulcrum_core fulcrum_fem)
+
+foreach(module IN LISTS FULCRUM_MODULES)
+  add_library(fulcrum_${module} INTERFACE)
+  add_library(fulcrum::${module} ALIAS fulcrum_${module})
+  set_target_properties(fulcrum_${module} PROPERTIES EXPORT_NAME ${module})
+  target_include_directories(fulcrum_${module} INTERFACE
+    "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>"
+    "$<BUILD_INTERFACE:${FULCRUM_GENERATED_INCLUDE_DIR}>"
+    "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
+  target_compile_features(fulcrum_${module} INTERFACE cxx_std_20)
+  target_link_libraries(fulcrum_${module} INTERFACE ${fulcrum_deps_${module}})
+endforeach()
+
+add_library(fulcrum_fulcrum INTERFACE)
+add_library(fulcrum::fulcrum ALIAS fulcrum_fulcrum)
+set_target_properties(fulcrum_fulcrum PROPERTIES EXPORT_NAME fulcrum)
+foreach(module IN LISTS FULCRUM_MODULES)
+  target_link_libraries(fulcrum_fulcrum INTERFACE fulcrum_${module})
+endforeach()
+
+# ---------------------------------------------------------------------------------------------------
+# Warnings for the project's own targets only (never on the INTERFACE targets above).
+add_library(fulcrum_warnings INTERFACE)
+target_compile_options(fulcrum_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${FULCRUM_WARNINGS_AS_ERRORS}>:-Werror>)
+
+# ---------------------------------------------------------------------------------------------------
+# Docs: `cmake --build build --target docs` (Debian `doxygen`).
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  # Debian's libjs-mathjax renders the formulas offline; without it Doxygen's default location is used.
+  set(FULCRUM_MATHJAX_RELPATH "")
+  if(EXISTS /usr/share/javascript/mathjax/MathJax.js)
+    set(FULCRUM_MATHJAX_RELPATH "file:///usr/share/javascript/mathjax")
+  endif()
+  configure_file(docs/Doxyfile.in "${PROJECT_BINARY_DIR}/Doxyfile" @ONLY)
+  add_custom_target(docs
+    COMMAND "${DOXYGEN_EXECUTABLE}" "${PROJECT_BINARY_DIR}/Doxyfile"
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
+    COMMENT "Doxygen HTML of the public headers -> ${PROJECT_BINARY_DIR}/docs/html (undocumented entities: ${PROJECT_BINARY_DIR}/docs/warnings.txt)"
+    VERBATIM)
+endif()
+
+if(FULCRUM_BUILD_TESTS OR FULCRUM_BUILD_BENCHMARKS)
+  add_subdirectory(tests/support)
+endif()
+if(FULCRUM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FULCRUM_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+if(FULCRUM_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+# ---------------------------------------------------------------------------------------------------
+# Install and export
+if(FULCRUM_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(FULCRUM_CMAKE_DIR "${CMAKE_INSTALL_DATADIR}/fulcrum/cmake")
+  install(DIRECTORY include/ DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+  install(DIRECTORY "${FULCRUM_GENERATED_INCLUDE_DIR}/" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+  list(TRANSFORM FULCRUM_MODULES PREPEND fulcrum_ OUTPUT_VARIABLE fulcrum_module_targets)
+  install(TARGETS fulcrum_fulcrum ${fulcrum_module_targets} EXPORT fulcrumTargets)
+  install(EXPORT fulcrumTargets NAMESPACE fulcrum:: DESTINATION "${FULCRUM_CMAKE_DIR}")
+  configure_package_config_file(cmake/fulcrumConfig.cmake.in "${PROJECT_BINARY_DIR}/fulcrumConfig.cmake"
+    INSTALL_DESTINATION "${FULCRUM_CMAKE_DIR}")
+  # While 0.x, a minor release may break the API: only the same minor version is compatible.
+  write_basic_package_version_file("${PROJECT_BINARY_DIR}/fulcrumConfigVersion.cmake"
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES "${PROJECT_BINARY_DIR}/fulcrumConfig.cmake" "${PROJECT_BINARY_DIR}/fulcrumConfigVersion.cmake"
+    cmake/FindCHOLMOD.cmake DESTINATION "${FULCRUM_CMAKE_DIR}")
+  configure_file(cmake/fulcrum.pc.in "${PROJECT_BINARY_DIR}/fulcrum.pc" @ONLY)
+  install(FILES "${PROJECT_BINARY_DIR}/fulcrum.pc" DESTINATION "${CMAKE_INSTALL_DATADIR}/pkgconfig")
+endif()

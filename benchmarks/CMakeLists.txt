@@ -1,0 +1,12 @@
+find_package(benchmark REQUIRED)
+
+# fulcrum_add_benchmark(<name> <module> <sources>...): a Google Benchmark executable with the
+# allocation counter (benchmarks/support/bench_support.hpp).
+function(fulcrum_add_benchmark name module)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE fulcrum::${module} fulcrum_test_support fulcrum_warnings
+    benchmark::benchmark)
+  target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support")
+endfunction()
+
+fulcrum_add_benchmark(fulcrum_bench_core core core/bench_core.cpp)

@@ -1,0 +1,13 @@
+# fulcrum_add_example(<name> <modules> SOURCES <sources>...)
+function(fulcrum_add_example name)
+  cmake_parse_arguments(arg "" "" "MODULES;SOURCES" ${ARGN})
+  add_executable(${name} ${arg_SOURCES})
+  list(TRANSFORM arg_MODULES PREPEND fulcrum:: OUTPUT_VARIABLE libs)
+  target_link_libraries(${name} PRIVATE ${libs} fulcrum_warnings)
+endfunction()
+
+fulcrum_add_example(fulcrum-core-tour MODULES core SOURCES core_tour/main.cpp)
+if(FULCRUM_BUILD_TESTS)
+  add_test(NAME example.core_tour COMMAND fulcrum-core-tour)
+  set_tests_properties(example.core_tour PROPERTIES LABELS example)
+endif()

@@ -1,0 +1,5 @@
+/// @file
+/// Umbrella header of the whole library: includes every module's umbrella header.
+#pragma once
+
+#include "fulcrum/core.hpp"

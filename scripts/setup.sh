@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Installs the Debian packages fulcrum needs, only those that are missing (fast when all are there).
+# Sourced by scripts/test.sh and scripts/demo.sh; can be run alone. Needs root (or sudo) to install.
+set -euo pipefail
+
+FULCRUM_PACKAGES=(
+  cmake g++ ccache pkg-config make   # toolchain
+  libeigen3-dev libsuitesparse-dev   # the library's dependencies (Eigen 3.4, CHOLMOD)
+  libgtest-dev libbenchmark-dev      # tests and benchmarks
+  liborocos-kdl-dev libvisp-dev      # oracles: KDL (kinematics), ViSP (visual servoing)
+  doxygen libjs-mathjax              # API docs (the docs.doxygen test)
+)
+
+fulcrum_missing_packages() {
+  local p
+  for p in "${FULCRUM_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || echo "$p"
+  done
+}
+
+fulcrum_setup() {
+  local missing
+  missing=$(fulcrum_missing_packages | tr '\n' ' ')
+  [ -z "${missing// /}" ] && return 0
+  echo "fulcrum: installing missing Debian packages: $missing"
+  local sudo=""
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || { echo "fulcrum: need root or sudo to install: $missing" >&2; return 1; }
+    sudo="sudo"
+  fi
+  # A fresh machine has no package lists yet: update before the first install.
+  $sudo apt-get update -qq
+  # shellcheck disable=SC2086
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends $missing
+}
+
+if [ "${BASH_SOURCE[0]}" = "$0" ]; then
+  fulcrum_setup
+fi

@@ -1,0 +1,57 @@
+include(GoogleTest)
+find_package(GTest REQUIRED)
+
+# fulcrum_add_test_module(<module> <sources>...): one GoogleTest executable per module,
+# fulcrum_test_<module>, with the allocation guard and the project's warnings.
+function(fulcrum_add_test_module module)
+  set(target fulcrum_test_${module})
+  add_executable(${target} ${ARGN})
+  target_link_libraries(${target} PRIVATE fulcrum::${module} fulcrum_test_support fulcrum_warnings
+    fulcrum_test_main GTest::gtest)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+endfunction()
+
+add_subdirectory(core)
+
+# ---- header self-containment: one generated TU per public header, including only that header ----
+file(GLOB_RECURSE fulcrum_public_headers RELATIVE "${PROJECT_SOURCE_DIR}/include"
+  CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/include/fulcrum/*.hpp")
+set(fulcrum_header_check_sources "")
+foreach(header IN LISTS fulcrum_public_headers)
+  string(MAKE_C_IDENTIFIER "${header}" stem)
+  set(tu "${CMAKE_CURRENT_BINARY_DIR}/header_check/${stem}.cpp")
+  file(CONFIGURE OUTPUT "${tu}" CONTENT "#include \"${header}\"\n#include \"${header}\"  // include guard works\n")
+  list(APPEND fulcrum_header_check_sources "${tu}")
+endforeach()
+add_library(fulcrum_header_check OBJECT ${fulcrum_header_check_sources})
+target_link_libraries(fulcrum_header_check PRIVATE fulcrum::fulcrum fulcrum_warnings)
+
+# ---- consumers: an installed prefix via find_package, and add_subdirectory -------------------------
+if(NOT FULCRUM_SKIP_CONSUMER_TESTS)
+  add_test(NAME consumer.installed
+    COMMAND "${CMAKE_COMMAND}" -DMODE=installed -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-installed
+            -DGENERATOR=${CMAKE_GENERATOR} -P "${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake")
+  add_test(NAME consumer.subdirectory
+    COMMAND "${CMAKE_COMMAND}" -DMODE=subdirectory -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-subdirectory
+            -DGENERATOR=${CMAKE_GENERATOR} -P "${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake")
+  set_tests_properties(consumer.installed consumer.subdirectory PROPERTIES LABELS consumer TIMEOUT 600)
+  # A configure without CHOLMOD must fail with a message naming the Debian package.
+  add_test(NAME consumer.findcholmod_message
+    COMMAND "${CMAKE_COMMAND}" -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/findcholmod-missing
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_findcholmod_missing.cmake")
+  set_tests_properties(consumer.findcholmod_message PROPERTIES LABELS consumer TIMEOUT 120)
+endif()
+
+# ---- docs: Doxygen of the public headers builds, and reports no undocumented public entity ----------
+if(DOXYGEN_FOUND)
+  add_test(NAME docs.doxygen
+    COMMAND "${CMAKE_COMMAND}" -DDOXYGEN=${DOXYGEN_EXECUTABLE} -DDOXYFILE=${PROJECT_BINARY_DIR}/Doxyfile
+            -DWARNINGS=${PROJECT_BINARY_DIR}/docs/warnings.txt -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/check_docs.cmake")
+  set_tests_properties(docs.doxygen PROPERTIES LABELS docs TIMEOUT 300)
+else()
+  message(STATUS "doxygen not found: the docs.doxygen test is not defined (apt-get install doxygen)")
+endif()

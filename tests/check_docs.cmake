@@ -1,0 +1,13 @@
+# Runs Doxygen on the public headers and fails if it reports undocumented entities or doc errors.
+file(REMOVE "${WARNINGS}")
+get_filename_component(out_dir "${WARNINGS}" DIRECTORY)
+file(MAKE_DIRECTORY "${out_dir}")
+execute_process(COMMAND "${DOXYGEN}" "${DOXYFILE}" WORKING_DIRECTORY "${SOURCE_DIR}" RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "doxygen failed (${rc})")
+endif()
+file(READ "${WARNINGS}" warnings)
+if(NOT warnings STREQUAL "")
+  message(FATAL_ERROR "Doxygen warnings (undocumented public entities or doc errors):\n${warnings}")
+endif()
+message(STATUS "Doxygen: no warnings")
