@@ -10,7 +10,10 @@
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define FULCRUM_TEST_SANITIZER_HOOKS 1
-#include <sanitizer/allocator_interface.h>
+// From the sanitizer runtime's public interface (sanitizer/allocator_interface.h, which GCC does not
+// install on Debian): hooks called on every allocation and deallocation.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                          void (*free_hook)(const volatile void*));
 #elif defined(__GLIBC__)
 #define FULCRUM_TEST_GLIBC_INTERPOSE 1
 #endif
