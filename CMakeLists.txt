@@ -15,6 +15,8 @@ include(GNUInstallDirs)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CHOLMOD REQUIRED)
+# JSON files (system configuration, task definitions): Debian's nlohmann-json3-dev, header-only.
+find_package(nlohmann_json 3 REQUIRED)
 
 # ---------------------------------------------------------------------------------------------------
 # Generated headers
@@ -26,7 +28,7 @@ configure_file(cmake/version.hpp.in "${FULCRUM_GENERATED_INCLUDE_DIR}/fulcrum/co
 # io <- task <- skill; core, kinematics <- vision; fem <- haptics.
 set(FULCRUM_MODULES core kinematics trajectory fem io task skill vision haptics)
 set(fulcrum_deps_core Eigen3::Eigen)
-set(fulcrum_deps_kinematics fulcrum_core)
+set(fulcrum_deps_kinematics fulcrum_core nlohmann_json::nlohmann_json)
 set(fulcrum_deps_trajectory fulcrum_core)
 set(fulcrum_deps_fem fulcrum_core SuiteSparse::CHOLMOD)
 set(fulcrum_deps_io fulcrum_core)

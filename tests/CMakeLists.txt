@@ -12,6 +12,7 @@ function(fulcrum_add_test_module module)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(kinematics)
 
 # ---- header self-containment: one generated TU per public header, including only that header ----
 file(GLOB_RECURSE fulcrum_public_headers RELATIVE "${PROJECT_SOURCE_DIR}/include"

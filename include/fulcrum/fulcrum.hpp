@@ -3,3 +3,4 @@
 #pragma once
 
 #include "fulcrum/core.hpp"
+#include "fulcrum/kinematics.hpp"

@@ -42,7 +42,7 @@ TEST(Assert, NullHandlerRestoresDefault) {
 TEST(Status, EveryCodeHasItsOwnNameAndCategory) {
   const Status all[] = {Status::kOk,           Status::kNonFiniteInput,   Status::kInvalidArgument,
                         Status::kOutOfRange,   Status::kNotNormalized,    Status::kUnreachable,
-                        Status::kNoSolutionInLimits, Status::kSingular,   Status::kTooCloseToFulcrum,
+                        Status::kNoSolutionInLimits, Status::kSingular,   Status::kTooCloseToFulcrum, Status::kStepTooLarge,
                         Status::kNotConverged, Status::kRankDeficient,    Status::kStale,
                         Status::kLinkLost,     Status::kMalformed,        Status::kAuthenticationFailed,
                         Status::kReplayed,     Status::kNotReady,         Status::kCapacityExceeded,

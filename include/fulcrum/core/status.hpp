@@ -29,6 +29,7 @@ enum class Status : std::uint16_t {
   kNoSolutionInLimits = 201,  ///< Solutions exist, but none within the joint limits.
   kSingular = 202,            ///< A singular configuration prevents a unique or finite result.
   kTooCloseToFulcrum = 203,   ///< The target is nearer the fulcrum than the minimum insertion depth.
+  kStepTooLarge = 204,        ///< The nearest solution is farther from the seed than allowed (a branch switch).
 
   kNotConverged = 300,   ///< An iterative method stopped before reaching its tolerance.
   kRankDeficient = 301,  ///< A matrix had lower rank than required.
@@ -74,6 +75,7 @@ enum class StatusCategory : std::uint8_t {
     case Status::kNoSolutionInLimits: return "no solution within joint limits";
     case Status::kSingular: return "singular";
     case Status::kTooCloseToFulcrum: return "too close to the fulcrum";
+    case Status::kStepTooLarge: return "step too large";
     case Status::kNotConverged: return "not converged";
     case Status::kRankDeficient: return "rank deficient";
     case Status::kStale: return "stale data";

@@ -1,0 +1,358 @@
+/// @file
+/// Closed-form kinematics of ortho-parallel 6R arms (the OPW form): forward, all 8 inverse branches,
+/// singularity measures, and the geometric Jacobian.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <type_traits>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "fulcrum/core/finite.hpp"
+#include "fulcrum/core/invalid_input.hpp"
+#include "fulcrum/core/rotation.hpp"
+#include "fulcrum/core/status.hpp"
+#include "fulcrum/core/twist.hpp"
+
+namespace fulcrum::kinematics {
+
+using core::Isometry3;
+using core::Matrix3;
+using core::Vector3;
+
+/// Joint vector of a 6-joint arm [rad].
+template <class Scalar>
+using JointVector = Eigen::Matrix<Scalar, 6, 1>;
+
+/// Geometry of an ortho-parallel 6R arm with a spherical wrist, in the parameterisation of
+/// [Brandstoetter14]: a1, a2, b, c1…c4 [m], per-joint offsets [rad] and signs (+1 or −1).
+///
+/// Zero joint angles put the arm straight up: J1 about the base z axis; J2 at (a1, b, c1), tilting
+/// the upper arm (length c2) towards +x about y; J3 at the elbow with the offset a2 and the forearm
+/// c3; J4, J5, J6 intersect at the wrist centre; the flange is c4 beyond it along the last z axis.
+/// A controller angle q maps to the model angle θ = sign·q − offset.
+template <class Scalar>
+struct OpwParameters {
+  Scalar a1 = 0;  ///< shoulder offset along x [m]
+  Scalar a2 = 0;  ///< elbow offset (perpendicular to the forearm) [m]
+  Scalar b = 0;   ///< lateral shoulder offset along y [m]
+  Scalar c1 = 0;  ///< base to shoulder height [m]
+  Scalar c2 = 0;  ///< upper arm length [m]
+  Scalar c3 = 0;  ///< forearm length, elbow to wrist centre [m]
+  Scalar c4 = 0;  ///< wrist centre to flange [m]
+  std::array<Scalar, 6> offsets{};                  ///< θ = sign·q − offset [rad]
+  std::array<Scalar, 6> signs{1, 1, 1, 1, 1, 1};    ///< +1 or −1 per joint
+
+  /// The same parameters in another scalar type.
+  template <class Other>
+  [[nodiscard]] OpwParameters<Other> cast() const {
+    OpwParameters<Other> p;
+    p.a1 = static_cast<Other>(a1);
+    p.a2 = static_cast<Other>(a2);
+    p.b = static_cast<Other>(b);
+    p.c1 = static_cast<Other>(c1);
+    p.c2 = static_cast<Other>(c2);
+    p.c3 = static_cast<Other>(c3);
+    p.c4 = static_cast<Other>(c4);
+    for (int i = 0; i < 6; ++i) {
+      p.offsets[i] = static_cast<Other>(offsets[i]);
+      p.signs[i] = static_cast<Other>(signs[i]);
+    }
+    return p;
+  }
+};
+
+/// Checks a parameter set at setup time.
+/// @throws InvalidInput naming the parameter (non-finite value, c2 or c3 not positive, c4 negative,
+///         a sign other than ±1)
+template <class Scalar>
+void validate(const OpwParameters<Scalar>& p) {
+  const Scalar values[] = {p.a1, p.a2, p.b, p.c1, p.c2, p.c3, p.c4};
+  const char* names[] = {"a1", "a2", "b", "c1", "c2", "c3", "c4"};
+  for (int i = 0; i < 7; ++i) {
+    if (!std::isfinite(values[i])) throw InvalidInput(std::string("OpwParameters.") + names[i], "not finite");
+  }
+  if (!(p.c2 > 0)) throw InvalidInput("OpwParameters.c2", "the upper arm length must be positive");
+  if (!(p.c3 > 0) && !(std::abs(p.a2) > 0)) throw InvalidInput("OpwParameters.c3", "the forearm has zero length");
+  if (p.c4 < 0) throw InvalidInput("OpwParameters.c4", "must not be negative");
+  for (int i = 0; i < 6; ++i) {
+    const std::string item = "OpwParameters joint " + std::to_string(i + 1);
+    if (!std::isfinite(p.offsets[i])) throw InvalidInput(item, "offset not finite");
+    if (p.signs[i] != Scalar(1) && p.signs[i] != Scalar(-1)) throw InvalidInput(item, "sign must be +1 or -1");
+  }
+}
+
+/// Singularity measures of one inverse branch (all ≥ 0; zero at the singularity).
+template <class Scalar>
+struct OpwSingularity {
+  Scalar wrist = 0;     ///< |sin θ5|: J4 and J6 align at 0
+  Scalar shoulder = 0;  ///< distance of the wrist centre from the J1 axis beyond b [m]: J1 free at 0
+  Scalar elbow = 0;     ///< 1 − |cos φ|, φ the angle between upper arm and forearm line: stretched or folded at 0
+};
+
+/// The result of `inverse`: 8 branches, each with a validity flag and singularity measures.
+///
+/// Branch order: bit 2 selects the wrist flip (θ4 + π, −θ5, θ6 − π), bit 1 the shoulder (front/back,
+/// θ1 or θ1 + π), bit 0 the elbow (up/down). Invalid branches hold zeros, never NaN.
+template <class Scalar>
+struct OpwSolutions {
+  std::array<JointVector<Scalar>, 8> q;          ///< joint angles [rad], wrapped to (−π, π]
+  std::array<bool, 8> valid{};                   ///< true if branch i reaches the pose
+  std::array<OpwSingularity<Scalar>, 8> singularity{};  ///< measures per branch
+
+  /// Number of valid branches.
+  [[nodiscard]] int count() const noexcept {
+    int n = 0;
+    for (bool v : valid) n += v ? 1 : 0;
+    return n;
+  }
+};
+
+/// Below these measures a branch is reported singular, and the free joint (J1 at the shoulder, J4 at
+/// the wrist) is taken from the seed.
+template <class Scalar>
+struct OpwTolerances {
+  /// |sin θ5| below which the wrist is reported singular [-].
+  static constexpr Scalar kWristSingular = Scalar(1e-6);
+  /// Wrist centre within this distance of the J1 axis: shoulder reported singular [m].
+  static constexpr Scalar kShoulderSingular = Scalar(1e-6);
+  /// 1 − |cos φ| below this: elbow reported singular [-].
+  static constexpr Scalar kElbowSingular = Scalar(1e-9);
+  /// Below this |sin θ5| J4 is exactly free: it is taken from the seed [-].
+  static constexpr Scalar kWristFree = std::is_same_v<Scalar, float> ? Scalar(1e-6) : Scalar(1e-12);
+  /// Below this radial distance J1 is exactly free: it is taken from the seed [m].
+  static constexpr Scalar kShoulderFree = std::is_same_v<Scalar, float> ? Scalar(1e-6) : Scalar(1e-12);
+  /// A cosine beyond ±1 by at most this is clamped (rounding at the workspace boundary) [-].
+  static constexpr Scalar kReachSlack = std::is_same_v<Scalar, float> ? Scalar(1e-5) : Scalar(1e-12);
+};
+
+namespace detail {
+
+template <class Scalar>
+inline Scalar wrapAngle(Scalar a) noexcept {
+  constexpr Scalar kPi = Scalar(M_PI);
+  constexpr Scalar kTwoPi = Scalar(2 * M_PI);
+  a = std::fmod(a + kPi, kTwoPi);
+  if (a <= Scalar(0)) a += kTwoPi;
+  return a - kPi;
+}
+
+/// Rotation of the forearm frame c: Rz(θ1)·Ry(θ2 + θ3).
+template <class Scalar>
+inline Matrix3<Scalar> rotation0c(Scalar s1, Scalar c1, Scalar s23, Scalar c23) noexcept {
+  Matrix3<Scalar> R;
+  R << c1 * c23, -s1, c1 * s23,  //
+      s1 * c23, c1, s1 * s23,    //
+      -s23, Scalar(0), c23;
+  return R;
+}
+
+/// Rz(θ4)·Ry(θ5)·Rz(θ6).
+template <class Scalar>
+inline Matrix3<Scalar> rotationZYZ(Scalar t4, Scalar t5, Scalar t6) noexcept {
+  using std::cos;
+  using std::sin;
+  const Scalar s4 = sin(t4), c4 = cos(t4), s5 = sin(t5), c5 = cos(t5), s6 = sin(t6), c6 = cos(t6);
+  Matrix3<Scalar> R;
+  R << c4 * c5 * c6 - s4 * s6, -c4 * c5 * s6 - s4 * c6, c4 * s5,  //
+      s4 * c5 * c6 + c4 * s6, -s4 * c5 * s6 + c4 * c6, s4 * s5,   //
+      -s5 * c6, s5 * s6, c5;
+  return R;
+}
+
+/// Model angles θ from controller angles q.
+template <class Scalar>
+inline std::array<Scalar, 6> modelAngles(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q) noexcept {
+  std::array<Scalar, 6> t;
+  for (int i = 0; i < 6; ++i) t[i] = p.signs[i] * q(i) - p.offsets[i];
+  return t;
+}
+
+}  // namespace detail
+
+/// Forward kinematics: the flange pose in the robot base frame.
+/// @param p arm geometry
+/// @param q joint angles [rad], 6×1
+/// @param[out] T_base_flange flange pose; untouched unless `kOk`
+/// @return `kNonFiniteInput` for NaN/Inf joints
+/// @see [Brandstoetter14] eq. (2)–(5)
+template <class Scalar>
+[[nodiscard]] inline Status forward(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q,
+                                    Isometry3<Scalar>& T_base_flange) noexcept {
+  using std::cos;
+  using std::sin;
+  if (!core::allFinite(q)) return Status::kNonFiniteInput;
+  const std::array<Scalar, 6> t = detail::modelAngles(p, q);
+  const Scalar s1 = sin(t[0]), c1 = cos(t[0]);
+  const Scalar s2 = sin(t[1]), c2 = cos(t[1]);
+  const Scalar s23 = sin(t[1] + t[2]), c23 = cos(t[1] + t[2]);
+  // Wrist centre in the plane of the arm: upper arm c2 along θ2, forearm (c3 with the offset a2).
+  const Scalar x1 = p.c2 * s2 + p.c3 * s23 + p.a2 * c23 + p.a1;
+  const Scalar z1 = p.c2 * c2 + p.c3 * c23 - p.a2 * s23 + p.c1;
+  const Vector3<Scalar> C(x1 * c1 - p.b * s1, x1 * s1 + p.b * c1, z1);
+  const Matrix3<Scalar> R = detail::rotation0c(s1, c1, s23, c23) * detail::rotationZYZ(t[3], t[4], t[5]);
+  T_base_flange.linear() = R;
+  T_base_flange.translation() = C + p.c4 * R.col(2);
+  T_base_flange.makeAffine();
+  return Status::kOk;
+}
+
+/// Inverse kinematics: every joint configuration (up to 8) that puts the flange at `T_base_flange`.
+///
+/// The arm plane is solved per shoulder choice from the wrist centre C = p − c4·z: the elbow angle from
+/// the law of cosines in Kahan's factored form (1 ± cos φ as products of differences, so a stretched or
+/// folded elbow loses no digits, where acos would lose half of them), then θ2 by atan2 *given* θ3, so
+/// that the wrist centre is reproduced exactly. The wrist solves R_ce = R_0cᵀ·R for
+/// Rz(θ4)Ry(θ5)Rz(θ6) with θ5 = atan2(‖(r02, r12)‖, r22), then θ6 from Ry(θ5)ᵀRz(θ4)ᵀR_ce, which
+/// keeps the orientation exact as θ5 → 0. At exact singularities the free joint comes from `q_seed`
+/// (J1 when the wrist centre is on the J1 axis, J4 when J4 and J6 align): finite and deterministic.
+/// @param p arm geometry
+/// @param T_base_flange target flange pose
+/// @param q_seed configuration used for free joints at singularities [rad]
+/// @param[out] out the branches; untouched unless `kOk`
+/// @return `kOk` if at least one branch is valid, `kUnreachable` if none, `kNonFiniteInput`,
+///         `kNotNormalized` (rotation part not orthonormal)
+/// @see [Brandstoetter14]
+template <class Scalar>
+[[nodiscard]] inline Status inverse(const OpwParameters<Scalar>& p, const Isometry3<Scalar>& T_base_flange,
+                                    const JointVector<Scalar>& q_seed, OpwSolutions<Scalar>& out) noexcept {
+  using std::abs;
+  using std::atan2;
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  using Tol = OpwTolerances<Scalar>;
+  constexpr Scalar kPi = Scalar(M_PI);
+  if (!core::allFinite(T_base_flange) || !core::allFinite(q_seed)) return Status::kNonFiniteInput;
+  const Matrix3<Scalar> R = T_base_flange.linear();
+  if (!core::isRotation(R)) return Status::kNotNormalized;
+  const std::array<Scalar, 6> seed = detail::modelAngles(p, q_seed);
+
+  const Vector3<Scalar> C = T_base_flange.translation() - p.c4 * R.col(2);
+  const Scalar rho2 = C.x() * C.x() + C.y() * C.y() - p.b * p.b;
+  if (rho2 < -Tol::kReachSlack * (p.b * p.b + Scalar(1e-30))) return Status::kUnreachable;
+  const Scalar rho = sqrt(rho2 > Scalar(0) ? rho2 : Scalar(0));
+  const Scalar shoulder = rho;
+  const bool shoulder_free = p.b == Scalar(0) && rho < Tol::kShoulderFree;
+
+  // Two shoulder choices.
+  Scalar theta1[2];
+  if (shoulder_free) {
+    theta1[0] = seed[0];
+  } else {
+    theta1[0] = atan2(C.y(), C.x()) - atan2(p.b, rho);
+  }
+  theta1[1] = theta1[0] + Scalar(2) * atan2(p.b, rho) - kPi;
+
+  const Scalar k2 = p.a2 * p.a2 + p.c3 * p.c3;
+  const Scalar k = sqrt(k2);
+  const Scalar psi3 = atan2(p.a2, p.c3);
+
+  OpwSolutions<Scalar> sol;
+  for (int s = 0; s < 2; ++s) {
+    const Scalar st1 = sin(theta1[s]), ct1 = cos(theta1[s]);
+    // Wrist centre in the arm plane of this shoulder choice.
+    const Scalar x = C.x() * ct1 + C.y() * st1 - p.a1;
+    const Scalar z = C.z() - p.c1;
+    // Law of cosines in Kahan's factored form, accurate at a stretched and at a folded elbow:
+    // u = 1 + cos φ, v = 1 − cos φ, with φ the angle between the upper arm and the forearm line.
+    const Scalar d = std::hypot(x, z);
+    const Scalar two_c2k = Scalar(2) * p.c2 * k;
+    Scalar u = (d - (p.c2 - k)) * (d + (p.c2 - k)) / two_c2k;
+    Scalar v = ((p.c2 + k) - d) * ((p.c2 + k) + d) / two_c2k;
+    const bool reachable = u >= -Tol::kReachSlack && v >= -Tol::kReachSlack;
+    u = u > Scalar(0) ? u : Scalar(0);
+    v = v > Scalar(0) ? v : Scalar(0);
+    const Scalar half_phi = atan2(sqrt(v), sqrt(u));
+    // A wrist centre on the shoulder itself (folded elbow with c2 = k) leaves θ2 free: from the seed.
+    const bool elbow_free = d < Tol::kShoulderFree;
+    const Scalar direction = elbow_free ? Scalar(0) : atan2(x, z);
+    for (int e = 0; e < 2; ++e) {
+      const int base = 2 * s + e;
+      if (!reachable) continue;
+      const Scalar phi = e == 0 ? Scalar(2) * half_phi : Scalar(-2) * half_phi;
+      const Scalar t3 = phi - psi3;
+      // θ2 by atan2 given θ3: c2 + k·cos φ = (c2 − k) + k·u without cancellation.
+      const Scalar t2 = elbow_free ? seed[1] : direction - atan2(k * sin(phi), (p.c2 - k) + k * u);
+      const Scalar s23 = sin(t2 + t3), c23 = cos(t2 + t3);
+      const Matrix3<Scalar> Rce = detail::rotation0c(st1, ct1, s23, c23).transpose() * R;
+      const Scalar sin5 = sqrt(Rce(0, 2) * Rce(0, 2) + Rce(1, 2) * Rce(1, 2));
+      const Scalar t4 = sin5 < Tol::kWristFree ? seed[3] : atan2(Rce(1, 2), Rce(0, 2));
+      const Scalar c4 = cos(t4), s4 = sin(t4);
+      const Scalar t5 = atan2(c4 * Rce(0, 2) + s4 * Rce(1, 2), Rce(2, 2));  // sin θ5 projected on θ4
+      // θ6 from the O(1) entries of Rz(θ6) = Ry(θ5)ᵀ·Rz(θ4)ᵀ·R_ce: exact as θ5 → 0.
+      const Scalar c5 = cos(t5), s5 = sin(t5);
+      const Scalar m00 = c5 * (c4 * Rce(0, 0) + s4 * Rce(1, 0)) - s5 * Rce(2, 0);
+      const Scalar m10 = -s4 * Rce(0, 0) + c4 * Rce(1, 0);
+      const Scalar t6 = atan2(m10, m00);
+      const Scalar theta[2][6] = {{theta1[s], t2, t3, t4, t5, t6},
+                                  {theta1[s], t2, t3, t4 + kPi, -t5, t6 - kPi}};
+      for (int w = 0; w < 2; ++w) {
+        const int i = base + 4 * w;
+        for (int j = 0; j < 6; ++j) {
+          sol.q[i](j) = detail::wrapAngle((theta[w][j] + p.offsets[j]) * p.signs[j]);
+        }
+        sol.valid[i] = true;
+        sol.singularity[i].wrist = abs(sin(t5));
+        sol.singularity[i].shoulder = shoulder;
+        sol.singularity[i].elbow = u < v ? u : v;
+      }
+    }
+  }
+  for (int i = 0; i < 8; ++i) {
+    if (!sol.valid[i]) sol.q[i].setZero();
+  }
+  if (sol.count() == 0) return Status::kUnreachable;
+  out = sol;
+  return Status::kOk;
+}
+
+/// `inverse` with a zero seed for the free joints at singularities.
+template <class Scalar>
+[[nodiscard]] inline Status inverse(const OpwParameters<Scalar>& p, const Isometry3<Scalar>& T_base_flange,
+                                    OpwSolutions<Scalar>& out) noexcept {
+  return inverse(p, T_base_flange, JointVector<Scalar>::Zero().eval(), out);
+}
+
+/// Geometric Jacobian of the flange: columns (v of the flange origin, ω), in the base frame, with
+/// respect to the controller angles q (signs included).
+/// @param p arm geometry
+/// @param q joint angles [rad]
+/// @param[out] J_base_flange 6×6; untouched unless `kOk`
+template <class Scalar>
+[[nodiscard]] inline Status jacobian(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q,
+                                     Eigen::Matrix<Scalar, 6, 6>& J_base_flange) noexcept {
+  using std::cos;
+  using std::sin;
+  if (!core::allFinite(q)) return Status::kNonFiniteInput;
+  const std::array<Scalar, 6> t = detail::modelAngles(p, q);
+  const Scalar s1 = sin(t[0]), c1 = cos(t[0]);
+  const Scalar s2 = sin(t[1]), c2 = cos(t[1]);
+  const Scalar s23 = sin(t[1] + t[2]), c23 = cos(t[1] + t[2]);
+  const Matrix3<Scalar> R0c = detail::rotation0c(s1, c1, s23, c23);
+  const Scalar s4 = sin(t[3]), c4 = cos(t[3]), s5 = sin(t[4]), c5 = cos(t[4]);
+  // Axes: z0; y of Rz(θ1) for J2 and J3; then the wrist axes z_c, Rz(θ4)·y, and the flange z.
+  const Vector3<Scalar> z0 = Vector3<Scalar>::UnitZ();
+  const Vector3<Scalar> y1(-s1, c1, Scalar(0));
+  const Vector3<Scalar> z4 = R0c.col(2);
+  const Vector3<Scalar> y5 = R0c * Vector3<Scalar>(-s4, c4, Scalar(0));
+  const Vector3<Scalar> z6 = R0c * Vector3<Scalar>(c4 * s5, s4 * s5, c5);
+  const Vector3<Scalar> p2(p.a1 * c1 - p.b * s1, p.a1 * s1 + p.b * c1, p.c1);
+  const Vector3<Scalar> p3 = p2 + p.c2 * Vector3<Scalar>(c1 * s2, s1 * s2, c2);
+  const Scalar x1 = p.c2 * s2 + p.c3 * s23 + p.a2 * c23 + p.a1;
+  const Vector3<Scalar> C(x1 * c1 - p.b * s1, x1 * s1 + p.b * c1, p.c2 * c2 + p.c3 * c23 - p.a2 * s23 + p.c1);
+  const Vector3<Scalar> f = C + p.c4 * z6;
+  const Vector3<Scalar> axes[6] = {z0, y1, y1, z4, y5, z6};
+  const Vector3<Scalar> points[6] = {Vector3<Scalar>::Zero(), p2, p3, C, C, C};
+  for (int j = 0; j < 6; ++j) {
+    J_base_flange.template block<3, 1>(0, j) = p.signs[j] * axes[j].cross(f - points[j]);
+    J_base_flange.template block<3, 1>(3, j) = p.signs[j] * axes[j];
+  }
+  return Status::kOk;
+}
+
+}  // namespace fulcrum::kinematics
