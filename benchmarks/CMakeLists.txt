@@ -10,3 +10,11 @@ function(fulcrum_add_benchmark name module)
 endfunction()
 
 fulcrum_add_benchmark(fulcrum_bench_core core core/bench_core.cpp)
+
+fulcrum_add_benchmark(fulcrum_bench_kinematics kinematics kinematics/bench_kinematics.cpp)
+find_package(orocos_kdl QUIET)
+if(orocos_kdl_FOUND)
+  target_compile_definitions(fulcrum_bench_kinematics PRIVATE FULCRUM_HAVE_KDL=1)
+  target_include_directories(fulcrum_bench_kinematics SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(fulcrum_bench_kinematics PRIVATE ${orocos_kdl_LIBRARIES})
+endif()

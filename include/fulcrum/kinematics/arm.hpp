@@ -173,16 +173,17 @@ class Arm {
   /// @param q robot and instrument joints
   /// @param[out] J_world_tip 6×9; untouched unless `kOk`
   [[nodiscard]] Status jacobian(const ArmJoints<Scalar>& q, Jacobian& J_world_tip) const noexcept {
-    Isometry3<Scalar> T_world_mount;
-    InstrumentFrames<Scalar> fr;
-    Status s = mountAndInstrument(q, T_world_mount, fr);
-    if (s != Status::kOk) return s;
     Eigen::Matrix<Scalar, 6, 6> J_base_flange;
-    s = kinematics::jacobian(robot_, q.robot, J_base_flange);
+    Isometry3<Scalar> T_base_flange;
+    Status s = kinematics::jacobian(robot_, q.robot, J_base_flange, &T_base_flange);
     if (s != Status::kOk) return s;
+    InstrumentFrames<Scalar> fr;
+    s = kinematics::forward(instrument_, q.instrument, fr);
+    if (s != Status::kOk) return s;
+    const Isometry3<Scalar> T_world_mount = T_world_base_ * T_base_flange * T_flange_mount_;
     const Matrix3<Scalar> Rwb = T_world_base_.linear();
     const Vector3<Scalar> p_tip = T_world_mount * fr.T_mount_tip.translation();
-    const Vector3<Scalar> p_flange = T_world_mount * T_mount_flange_.translation();
+    const Vector3<Scalar> p_flange = T_world_base_ * T_base_flange.translation();
     for (int j = 0; j < 6; ++j) {
       const Vector3<Scalar> w = Rwb * J_base_flange.template block<3, 1>(3, j);
       const Vector3<Scalar> v = Rwb * J_base_flange.template block<3, 1>(0, j);

@@ -50,7 +50,10 @@ template <class Scalar>
 [[nodiscard]] inline bool nearestCopyInLimits(Scalar angle, Scalar seed, Scalar lower, Scalar upper,
                                               Scalar& out) noexcept {
   constexpr Scalar kTwoPi = Scalar(2 * M_PI);
-  const Scalar base = angle + kTwoPi * std::round((seed - angle) / kTwoPi);
+  // Round to the nearest turn with a cast (no libm call on this hot path); |seed − angle| is bounded
+  // by the joint ranges in practice, far inside the range of long.
+  const Scalar turns = (seed - angle) / kTwoPi;
+  const Scalar base = angle + kTwoPi * Scalar(static_cast<long>(turns + (turns >= Scalar(0) ? Scalar(0.5) : Scalar(-0.5))));
   bool found = false;
   Scalar best = 0;
   for (int k = -1; k <= 1; ++k) {
@@ -90,20 +93,30 @@ template <class Scalar>
   int best = -1;
   Scalar best_cost = std::numeric_limits<Scalar>::infinity();
   JointVector<Scalar> best_q;
+  constexpr Scalar kPi = Scalar(M_PI);
   for (int i = 0; i < 8; ++i) {
     if (!solutions.valid[i]) continue;
     JointVector<Scalar> c;
+    Scalar cost = 0;
     bool ok = true;
     for (int j = 0; j < 6 && ok; ++j) {
-      ok = nearestCopyInLimits(solutions.q[i](j), q_seed(j), limits.lower(j), limits.upper(j), c(j));
+      const Scalar a = solutions.q[i](j);  // in (−π, π]
+      if (limits.lower(j) >= -kPi && limits.upper(j) <= kPi) {
+        // A range inside (−π, π] holds no other 2π copy: a bounds check suffices.
+        ok = a >= limits.lower(j) && a <= limits.upper(j);
+        c(j) = a;
+      } else {
+        ok = nearestCopyInLimits(a, q_seed(j), limits.lower(j), limits.upper(j), c(j));
+      }
+      if (ok) {
+        cost += weights(j) * (c(j) - q_seed(j)) * (c(j) - q_seed(j));
+        ok = cost < best_cost;  // already worse than the best branch: stop early
+      }
     }
     if (!ok) continue;
-    const Scalar cost = (weights.array() * (c - q_seed).array().square()).sum();
-    if (cost < best_cost) {
-      best_cost = cost;
-      best = i;
-      best_q = c;
-    }
+    best_cost = cost;
+    best = i;
+    best_q = c;
   }
   if (best < 0) return Status::kNoSolutionInLimits;
   q_out = best_q;

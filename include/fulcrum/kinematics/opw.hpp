@@ -81,7 +81,7 @@ void validate(const OpwParameters<Scalar>& p) {
   if (p.c4 < 0) throw InvalidInput("OpwParameters.c4", "must not be negative");
   for (int i = 0; i < 6; ++i) {
     const std::string item = "OpwParameters joint " + std::to_string(i + 1);
-    if (!std::isfinite(p.offsets[i])) throw InvalidInput(item, "offset not finite");
+    if (!(std::abs(p.offsets[i]) <= Scalar(2 * M_PI))) throw InvalidInput(item, "offset must be finite, |offset| <= 2 pi");
     if (p.signs[i] != Scalar(1) && p.signs[i] != Scalar(-1)) throw InvalidInput(item, "sign must be +1 or -1");
   }
 }
@@ -132,14 +132,27 @@ struct OpwTolerances {
 
 namespace detail {
 
+/// a wrapped to (−π, π]; |a| ≤ 4π (atan2 output plus an offset validated to |offset| ≤ 2π).
 template <class Scalar>
 inline Scalar wrapAngle(Scalar a) noexcept {
   constexpr Scalar kPi = Scalar(M_PI);
   constexpr Scalar kTwoPi = Scalar(2 * M_PI);
-  a = std::fmod(a + kPi, kTwoPi);
-  if (a <= Scalar(0)) a += kTwoPi;
-  return a - kPi;
+  while (a > kPi) a -= kTwoPi;
+  while (a <= -kPi) a += kTwoPi;
+  return a;
 }
+
+/// An angle as the unit complex number (cos, sin); products add angles.
+template <class Scalar>
+struct UnitAngle {
+  Scalar c;
+  Scalar s;
+  static UnitAngle fromAngle(Scalar a) noexcept { return {std::cos(a), std::sin(a)}; }
+  [[nodiscard]] UnitAngle operator*(const UnitAngle& o) const noexcept { return {c * o.c - s * o.s, s * o.c + c * o.s}; }
+  [[nodiscard]] UnitAngle conjugate() const noexcept { return {c, -s}; }
+  [[nodiscard]] UnitAngle negated() const noexcept { return {-c, -s}; }
+  [[nodiscard]] Scalar angle() const noexcept { return std::atan2(s, c); }
+};
 
 /// Rotation of the forearm frame c: Rz(θ1)·Ry(θ2 + θ3).
 template <class Scalar>
@@ -148,19 +161,6 @@ inline Matrix3<Scalar> rotation0c(Scalar s1, Scalar c1, Scalar s23, Scalar c23) 
   R << c1 * c23, -s1, c1 * s23,  //
       s1 * c23, c1, s1 * s23,    //
       -s23, Scalar(0), c23;
-  return R;
-}
-
-/// Rz(θ4)·Ry(θ5)·Rz(θ6).
-template <class Scalar>
-inline Matrix3<Scalar> rotationZYZ(Scalar t4, Scalar t5, Scalar t6) noexcept {
-  using std::cos;
-  using std::sin;
-  const Scalar s4 = sin(t4), c4 = cos(t4), s5 = sin(t5), c5 = cos(t5), s6 = sin(t6), c6 = cos(t6);
-  Matrix3<Scalar> R;
-  R << c4 * c5 * c6 - s4 * s6, -c4 * c5 * s6 - s4 * c6, c4 * s5,  //
-      s4 * c5 * c6 + c4 * s6, -s4 * c5 * s6 + c4 * c6, s4 * s5,   //
-      -s5 * c6, s5 * s6, c5;
   return R;
 }
 
@@ -174,6 +174,46 @@ inline std::array<Scalar, 6> modelAngles(const OpwParameters<Scalar>& p, const J
 
 }  // namespace detail
 
+namespace detail {
+
+/// Intermediate quantities of the forward kinematics, shared by `forward` and `jacobian`.
+template <class Scalar>
+struct OpwState {
+  Scalar s1, c1, s2, c2, s4, c4, s5, c5;
+  Matrix3<Scalar> R0c;   // forearm frame: Rz(θ1)·Ry(θ2 + θ3)
+  Matrix3<Scalar> R;     // flange rotation
+  Vector3<Scalar> C;     // wrist centre
+};
+
+template <class Scalar>
+inline void opwState(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q, OpwState<Scalar>& st) noexcept {
+  using std::cos;
+  using std::sin;
+  const std::array<Scalar, 6> t = modelAngles(p, q);
+  st.s1 = sin(t[0]);
+  st.c1 = cos(t[0]);
+  st.s2 = sin(t[1]);
+  st.c2 = cos(t[1]);
+  const Scalar s23 = sin(t[1] + t[2]), c23 = cos(t[1] + t[2]);
+  st.s4 = sin(t[3]);
+  st.c4 = cos(t[3]);
+  st.s5 = sin(t[4]);
+  st.c5 = cos(t[4]);
+  const Scalar s6 = sin(t[5]), c6 = cos(t[5]);
+  // Wrist centre in the plane of the arm: upper arm c2 along θ2, forearm (c3 with the offset a2).
+  const Scalar x1 = p.c2 * st.s2 + p.c3 * s23 + p.a2 * c23 + p.a1;
+  const Scalar z1 = p.c2 * st.c2 + p.c3 * c23 - p.a2 * s23 + p.c1;
+  st.C = Vector3<Scalar>(x1 * st.c1 - p.b * st.s1, x1 * st.s1 + p.b * st.c1, z1);
+  st.R0c = rotation0c(st.s1, st.c1, s23, c23);
+  Matrix3<Scalar> Rce;  // Rz(θ4)·Ry(θ5)·Rz(θ6)
+  Rce << st.c4 * st.c5 * c6 - st.s4 * s6, -st.c4 * st.c5 * s6 - st.s4 * c6, st.c4 * st.s5,  //
+      st.s4 * st.c5 * c6 + st.c4 * s6, -st.s4 * st.c5 * s6 + st.c4 * c6, st.s4 * st.s5,     //
+      -st.s5 * c6, st.s5 * s6, st.c5;
+  st.R.noalias() = st.R0c * Rce;
+}
+
+}  // namespace detail
+
 /// Forward kinematics: the flange pose in the robot base frame.
 /// @param p arm geometry
 /// @param q joint angles [rad], 6×1
@@ -183,20 +223,11 @@ inline std::array<Scalar, 6> modelAngles(const OpwParameters<Scalar>& p, const J
 template <class Scalar>
 [[nodiscard]] inline Status forward(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q,
                                     Isometry3<Scalar>& T_base_flange) noexcept {
-  using std::cos;
-  using std::sin;
   if (!core::allFinite(q)) return Status::kNonFiniteInput;
-  const std::array<Scalar, 6> t = detail::modelAngles(p, q);
-  const Scalar s1 = sin(t[0]), c1 = cos(t[0]);
-  const Scalar s2 = sin(t[1]), c2 = cos(t[1]);
-  const Scalar s23 = sin(t[1] + t[2]), c23 = cos(t[1] + t[2]);
-  // Wrist centre in the plane of the arm: upper arm c2 along θ2, forearm (c3 with the offset a2).
-  const Scalar x1 = p.c2 * s2 + p.c3 * s23 + p.a2 * c23 + p.a1;
-  const Scalar z1 = p.c2 * c2 + p.c3 * c23 - p.a2 * s23 + p.c1;
-  const Vector3<Scalar> C(x1 * c1 - p.b * s1, x1 * s1 + p.b * c1, z1);
-  const Matrix3<Scalar> R = detail::rotation0c(s1, c1, s23, c23) * detail::rotationZYZ(t[3], t[4], t[5]);
-  T_base_flange.linear() = R;
-  T_base_flange.translation() = C + p.c4 * R.col(2);
+  detail::OpwState<Scalar> st;
+  detail::opwState(p, q, st);
+  T_base_flange.linear() = st.R;
+  T_base_flange.translation() = st.C + p.c4 * st.R.col(2);
   T_base_flange.makeAffine();
   return Status::kOk;
 }
@@ -226,79 +257,93 @@ template <class Scalar>
   using std::sin;
   using std::sqrt;
   using Tol = OpwTolerances<Scalar>;
-  constexpr Scalar kPi = Scalar(M_PI);
   if (!core::allFinite(T_base_flange) || !core::allFinite(q_seed)) return Status::kNonFiniteInput;
   const Matrix3<Scalar> R = T_base_flange.linear();
   if (!core::isRotation(R)) return Status::kNotNormalized;
   const std::array<Scalar, 6> seed = detail::modelAngles(p, q_seed);
+  // Angles are carried as unit complex numbers (cos, sin) and combined by multiplication; atan2 is
+  // called once per output angle, and no sin/cos of a computed angle is ever needed.
+  using C = detail::UnitAngle<Scalar>;
 
-  const Vector3<Scalar> C = T_base_flange.translation() - p.c4 * R.col(2);
-  const Scalar rho2 = C.x() * C.x() + C.y() * C.y() - p.b * p.b;
+  const Vector3<Scalar> Cw = T_base_flange.translation() - p.c4 * R.col(2);  // wrist centre
+  const Scalar r2 = Cw.x() * Cw.x() + Cw.y() * Cw.y();
+  const Scalar rho2 = r2 - p.b * p.b;
   if (rho2 < -Tol::kReachSlack * (p.b * p.b + Scalar(1e-30))) return Status::kUnreachable;
   const Scalar rho = sqrt(rho2 > Scalar(0) ? rho2 : Scalar(0));
-  const Scalar shoulder = rho;
-  const bool shoulder_free = p.b == Scalar(0) && rho < Tol::kShoulderFree;
 
-  // Two shoulder choices.
-  Scalar theta1[2];
-  if (shoulder_free) {
-    theta1[0] = seed[0];
+  // Two shoulder choices: e^{iθ1} = e^{iα}·e^{−iβ} and −e^{iα}·e^{iβ}, α = arg(C_xy), β = atan2(b, ρ).
+  C e1[2];
+  if (p.b == Scalar(0) && rho < Tol::kShoulderFree) {
+    e1[0] = C::fromAngle(seed[0]);  // wrist centre on the J1 axis: J1 is free
+    e1[1] = e1[0].negated();
   } else {
-    theta1[0] = atan2(C.y(), C.x()) - atan2(p.b, rho);
+    const Scalar r = sqrt(r2);
+    const C alpha{Cw.x() / r, Cw.y() / r};
+    const C beta{rho / r, p.b / r};
+    e1[0] = alpha * beta.conjugate();
+    e1[1] = (alpha * beta).negated();
   }
-  theta1[1] = theta1[0] + Scalar(2) * atan2(p.b, rho) - kPi;
 
   const Scalar k2 = p.a2 * p.a2 + p.c3 * p.c3;
   const Scalar k = sqrt(k2);
-  const Scalar psi3 = atan2(p.a2, p.c3);
+  const C psi3{p.c3 / k, p.a2 / k};
+  const Scalar psi3_angle = atan2(p.a2, p.c3);
+  const Scalar two_c2k = Scalar(2) * p.c2 * k;
 
   OpwSolutions<Scalar> sol;
   for (int s = 0; s < 2; ++s) {
-    const Scalar st1 = sin(theta1[s]), ct1 = cos(theta1[s]);
+    const Scalar theta1 = e1[s].angle();
     // Wrist centre in the arm plane of this shoulder choice.
-    const Scalar x = C.x() * ct1 + C.y() * st1 - p.a1;
-    const Scalar z = C.z() - p.c1;
+    const Scalar x = Cw.x() * e1[s].c + Cw.y() * e1[s].s - p.a1;
+    const Scalar z = Cw.z() - p.c1;
     // Law of cosines in Kahan's factored form, accurate at a stretched and at a folded elbow:
     // u = 1 + cos φ, v = 1 − cos φ, with φ the angle between the upper arm and the forearm line.
-    const Scalar d = std::hypot(x, z);
-    const Scalar two_c2k = Scalar(2) * p.c2 * k;
+    const Scalar d = sqrt(x * x + z * z);  // metre-scale values: no overflow, no need for hypot
     Scalar u = (d - (p.c2 - k)) * (d + (p.c2 - k)) / two_c2k;
     Scalar v = ((p.c2 + k) - d) * ((p.c2 + k) + d) / two_c2k;
-    const bool reachable = u >= -Tol::kReachSlack && v >= -Tol::kReachSlack;
+    if (u < -Tol::kReachSlack || v < -Tol::kReachSlack) continue;  // beyond reach, or inside the fold
     u = u > Scalar(0) ? u : Scalar(0);
     v = v > Scalar(0) ? v : Scalar(0);
-    const Scalar half_phi = atan2(sqrt(v), sqrt(u));
+    const Scalar sphi_abs = sqrt(u * v);
+    const Scalar cphi = Scalar(0.5) * (u - v);
+    const Scalar phi_abs = Scalar(2) * atan2(sqrt(v), sqrt(u));
     // A wrist centre on the shoulder itself (folded elbow with c2 = k) leaves θ2 free: from the seed.
     const bool elbow_free = d < Tol::kShoulderFree;
-    const Scalar direction = elbow_free ? Scalar(0) : atan2(x, z);
+    const C direction = elbow_free ? C::fromAngle(seed[1]) : C{z / d, x / d};  // angle from z towards x
     for (int e = 0; e < 2; ++e) {
-      const int base = 2 * s + e;
-      if (!reachable) continue;
-      const Scalar phi = e == 0 ? Scalar(2) * half_phi : Scalar(-2) * half_phi;
-      const Scalar t3 = phi - psi3;
-      // θ2 by atan2 given θ3: c2 + k·cos φ = (c2 − k) + k·u without cancellation.
-      const Scalar t2 = elbow_free ? seed[1] : direction - atan2(k * sin(phi), (p.c2 - k) + k * u);
-      const Scalar s23 = sin(t2 + t3), c23 = cos(t2 + t3);
-      const Matrix3<Scalar> Rce = detail::rotation0c(st1, ct1, s23, c23).transpose() * R;
+      const Scalar sphi = e == 0 ? sphi_abs : -sphi_abs;
+      const C ephi{cphi, sphi};
+      // θ2 = arg(x + i…) − arg(c2 + k·e^{iφ}); c2 + k·cos φ = (c2 − k) + k·u without cancellation.
+      const Scalar A = (p.c2 - k) + k * u, B = k * sphi;
+      const Scalar h = sqrt(A * A + B * B);
+      const C e2 = elbow_free ? direction : direction * C{A / h, B / h}.conjugate();
+      const C e23 = e2 * ephi * psi3.conjugate();  // θ2 + θ3 = θ2 + φ − ψ3
+      const Scalar t2 = elbow_free ? seed[1] : e2.angle();
+      const Scalar t3 = (e == 0 ? phi_abs : -phi_abs) - psi3_angle;
+      const Matrix3<Scalar> Rce = detail::rotation0c(e1[s].s, e1[s].c, e23.s, e23.c).transpose() * R;
       const Scalar sin5 = sqrt(Rce(0, 2) * Rce(0, 2) + Rce(1, 2) * Rce(1, 2));
-      const Scalar t4 = sin5 < Tol::kWristFree ? seed[3] : atan2(Rce(1, 2), Rce(0, 2));
-      const Scalar c4 = cos(t4), s4 = sin(t4);
-      const Scalar t5 = atan2(c4 * Rce(0, 2) + s4 * Rce(1, 2), Rce(2, 2));  // sin θ5 projected on θ4
+      const bool wrist_free = sin5 < Tol::kWristFree;
+      const C e4 = wrist_free ? C::fromAngle(seed[3]) : C{Rce(0, 2) / sin5, Rce(1, 2) / sin5};
+      // sin θ5 projected on θ4 (equals sin5 unless J4 is free).
+      const Scalar s5 = e4.c * Rce(0, 2) + e4.s * Rce(1, 2);
+      const Scalar c5 = Rce(2, 2);
+      const Scalar t4 = wrist_free ? seed[3] : e4.angle();
+      const Scalar t5 = atan2(s5, c5);
       // θ6 from the O(1) entries of Rz(θ6) = Ry(θ5)ᵀ·Rz(θ4)ᵀ·R_ce: exact as θ5 → 0.
-      const Scalar c5 = cos(t5), s5 = sin(t5);
-      const Scalar m00 = c5 * (c4 * Rce(0, 0) + s4 * Rce(1, 0)) - s5 * Rce(2, 0);
-      const Scalar m10 = -s4 * Rce(0, 0) + c4 * Rce(1, 0);
+      const Scalar n5 = sqrt(s5 * s5 + c5 * c5);
+      const Scalar m00 = (c5 / n5) * (e4.c * Rce(0, 0) + e4.s * Rce(1, 0)) - (s5 / n5) * Rce(2, 0);
+      const Scalar m10 = -e4.s * Rce(0, 0) + e4.c * Rce(1, 0);
       const Scalar t6 = atan2(m10, m00);
-      const Scalar theta[2][6] = {{theta1[s], t2, t3, t4, t5, t6},
-                                  {theta1[s], t2, t3, t4 + kPi, -t5, t6 - kPi}};
+      constexpr Scalar kPi = Scalar(M_PI);
+      const Scalar theta[2][6] = {{theta1, t2, t3, t4, t5, t6}, {theta1, t2, t3, t4 + kPi, -t5, t6 - kPi}};
       for (int w = 0; w < 2; ++w) {
-        const int i = base + 4 * w;
+        const int i = 2 * s + e + 4 * w;
         for (int j = 0; j < 6; ++j) {
           sol.q[i](j) = detail::wrapAngle((theta[w][j] + p.offsets[j]) * p.signs[j]);
         }
         sol.valid[i] = true;
-        sol.singularity[i].wrist = abs(sin(t5));
-        sol.singularity[i].shoulder = shoulder;
+        sol.singularity[i].wrist = abs(s5) / n5;
+        sol.singularity[i].shoulder = rho;
         sol.singularity[i].elbow = u < v ? u : v;
       }
     }
@@ -319,38 +364,38 @@ template <class Scalar>
 }
 
 /// Geometric Jacobian of the flange: columns (v of the flange origin, ω), in the base frame, with
-/// respect to the controller angles q (signs included).
+/// respect to the controller angles q (signs included); optionally the flange pose, computed with the
+/// same sines and cosines.
 /// @param p arm geometry
 /// @param q joint angles [rad]
 /// @param[out] J_base_flange 6×6; untouched unless `kOk`
+/// @param[out] T_base_flange the flange pose (may be nullptr)
 template <class Scalar>
 [[nodiscard]] inline Status jacobian(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q,
-                                     Eigen::Matrix<Scalar, 6, 6>& J_base_flange) noexcept {
-  using std::cos;
-  using std::sin;
+                                     Eigen::Matrix<Scalar, 6, 6>& J_base_flange,
+                                     Isometry3<Scalar>* T_base_flange = nullptr) noexcept {
   if (!core::allFinite(q)) return Status::kNonFiniteInput;
-  const std::array<Scalar, 6> t = detail::modelAngles(p, q);
-  const Scalar s1 = sin(t[0]), c1 = cos(t[0]);
-  const Scalar s2 = sin(t[1]), c2 = cos(t[1]);
-  const Scalar s23 = sin(t[1] + t[2]), c23 = cos(t[1] + t[2]);
-  const Matrix3<Scalar> R0c = detail::rotation0c(s1, c1, s23, c23);
-  const Scalar s4 = sin(t[3]), c4 = cos(t[3]), s5 = sin(t[4]), c5 = cos(t[4]);
+  detail::OpwState<Scalar> st;
+  detail::opwState(p, q, st);
   // Axes: z0; y of Rz(θ1) for J2 and J3; then the wrist axes z_c, Rz(θ4)·y, and the flange z.
   const Vector3<Scalar> z0 = Vector3<Scalar>::UnitZ();
-  const Vector3<Scalar> y1(-s1, c1, Scalar(0));
-  const Vector3<Scalar> z4 = R0c.col(2);
-  const Vector3<Scalar> y5 = R0c * Vector3<Scalar>(-s4, c4, Scalar(0));
-  const Vector3<Scalar> z6 = R0c * Vector3<Scalar>(c4 * s5, s4 * s5, c5);
-  const Vector3<Scalar> p2(p.a1 * c1 - p.b * s1, p.a1 * s1 + p.b * c1, p.c1);
-  const Vector3<Scalar> p3 = p2 + p.c2 * Vector3<Scalar>(c1 * s2, s1 * s2, c2);
-  const Scalar x1 = p.c2 * s2 + p.c3 * s23 + p.a2 * c23 + p.a1;
-  const Vector3<Scalar> C(x1 * c1 - p.b * s1, x1 * s1 + p.b * c1, p.c2 * c2 + p.c3 * c23 - p.a2 * s23 + p.c1);
-  const Vector3<Scalar> f = C + p.c4 * z6;
+  const Vector3<Scalar> y1(-st.s1, st.c1, Scalar(0));
+  const Vector3<Scalar> z4 = st.R0c.col(2);
+  const Vector3<Scalar> y5 = st.R0c * Vector3<Scalar>(-st.s4, st.c4, Scalar(0));
+  const Vector3<Scalar> z6 = st.R.col(2);
+  const Vector3<Scalar> p2(p.a1 * st.c1 - p.b * st.s1, p.a1 * st.s1 + p.b * st.c1, p.c1);
+  const Vector3<Scalar> p3 = p2 + p.c2 * Vector3<Scalar>(st.c1 * st.s2, st.s1 * st.s2, st.c2);
+  const Vector3<Scalar> f = st.C + p.c4 * z6;
   const Vector3<Scalar> axes[6] = {z0, y1, y1, z4, y5, z6};
-  const Vector3<Scalar> points[6] = {Vector3<Scalar>::Zero(), p2, p3, C, C, C};
+  const Vector3<Scalar> points[6] = {Vector3<Scalar>::Zero(), p2, p3, st.C, st.C, st.C};
   for (int j = 0; j < 6; ++j) {
     J_base_flange.template block<3, 1>(0, j) = p.signs[j] * axes[j].cross(f - points[j]);
     J_base_flange.template block<3, 1>(3, j) = p.signs[j] * axes[j];
+  }
+  if (T_base_flange != nullptr) {
+    T_base_flange->linear() = st.R;
+    T_base_flange->translation() = f;
+    T_base_flange->makeAffine();
   }
   return Status::kOk;
 }
