@@ -11,3 +11,12 @@ if(FULCRUM_BUILD_TESTS)
   add_test(NAME example.core_tour COMMAND fulcrum-core-tour)
   set_tests_properties(example.core_tour PROPERTIES LABELS example)
 endif()
+
+fulcrum_add_example(fulcrum-gantry MODULES kinematics SOURCES gantry/main.cpp)
+if(FULCRUM_BUILD_TESTS)
+  add_test(NAME example.gantry COMMAND fulcrum-gantry --seconds 1 --out ${CMAKE_CURRENT_BINARY_DIR}/gantry-test)
+  add_test(NAME example.gantry_config
+    COMMAND fulcrum-gantry --seconds 0.5 --config ${PROJECT_SOURCE_DIR}/examples/config/four_arm_gantry.json
+            --out ${CMAKE_CURRENT_BINARY_DIR}/gantry-config-test)
+  set_tests_properties(example.gantry example.gantry_config PROPERTIES LABELS example)
+endif()

@@ -10,6 +10,7 @@ FULCRUM_PACKAGES=(
   libgtest-dev libbenchmark-dev      # tests and benchmarks
   liborocos-kdl-dev libvisp-dev      # oracles: KDL (kinematics), ViSP (visual servoing)
   doxygen libjs-mathjax              # API docs (the docs.doxygen test)
+  python3-matplotlib                 # figures (scripts/plot_*.py run with /usr/bin/python3)
 )
 
 fulcrum_missing_packages() {

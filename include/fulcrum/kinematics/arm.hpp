@@ -115,10 +115,15 @@ class Arm {
     Status s = solveRcm(trocar_, instrument_, T_world_tip, rcm);
     if (s != Status::kOk) return s;
     const auto& il = instrument_.limits;
-    if (rcm.pitch < il.lower(1) || rcm.pitch > il.upper(1) || rcm.yaw < il.lower(2) || rcm.yaw > il.upper(2) ||
-        jaw < il.lower(3) || jaw > il.upper(3)) {
+    // Rounding slack, so that a rigid endoscope (pitch and yaw limited to [0, 0]) is solvable; the
+    // outputs are clamped into the limits.
+    constexpr Scalar kSlack = Scalar(1e-9);
+    if (rcm.pitch < il.lower(1) - kSlack || rcm.pitch > il.upper(1) + kSlack || rcm.yaw < il.lower(2) - kSlack ||
+        rcm.yaw > il.upper(2) + kSlack || jaw < il.lower(3) || jaw > il.upper(3)) {
       return Status::kNoSolutionInLimits;
     }
+    rcm.pitch = std::clamp(rcm.pitch, il.lower(1), il.upper(1));
+    rcm.yaw = std::clamp(rcm.yaw, il.lower(2), il.upper(2));
     const Scalar roll0 = std::clamp(seed.instrument(0), il.lower(0), il.upper(0));
     JointVector<Scalar> q;
     OpwSolutions<Scalar> branches;

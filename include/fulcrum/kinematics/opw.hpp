@@ -232,6 +232,26 @@ template <class Scalar>
   return Status::kOk;
 }
 
+/// Points of the kinematic skeleton in the base frame, for drawing and collision checks: base origin,
+/// shoulder (J2 axis point), elbow (J3 axis point), wrist centre, flange origin.
+/// @param p arm geometry
+/// @param q joint angles [rad]
+/// @param[out] points the five points [m]; untouched unless `kOk`
+template <class Scalar>
+[[nodiscard]] inline Status skeleton(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q,
+                                     std::array<Vector3<Scalar>, 5>& points) noexcept {
+  if (!core::allFinite(q)) return Status::kNonFiniteInput;
+  detail::OpwState<Scalar> st;
+  detail::opwState(p, q, st);
+  const Vector3<Scalar> shoulder(p.a1 * st.c1 - p.b * st.s1, p.a1 * st.s1 + p.b * st.c1, p.c1);
+  points[0].setZero();
+  points[1] = shoulder;
+  points[2] = shoulder + p.c2 * Vector3<Scalar>(st.c1 * st.s2, st.s1 * st.s2, st.c2);
+  points[3] = st.C;
+  points[4] = st.C + p.c4 * st.R.col(2);
+  return Status::kOk;
+}
+
 /// Inverse kinematics: every joint configuration (up to 8) that puts the flange at `T_base_flange`.
 ///
 /// The arm plane is solved per shoulder choice from the wrist centre C = p − c4·z: the elbow angle from
