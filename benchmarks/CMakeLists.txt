@@ -18,3 +18,5 @@ if(orocos_kdl_FOUND)
   target_include_directories(fulcrum_bench_kinematics SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
   target_link_libraries(fulcrum_bench_kinematics PRIVATE ${orocos_kdl_LIBRARIES})
 endif()
+
+fulcrum_add_benchmark(fulcrum_bench_trajectory trajectory trajectory/bench_trajectory.cpp)

@@ -4,3 +4,4 @@
 
 #include "fulcrum/core.hpp"
 #include "fulcrum/kinematics.hpp"
+#include "fulcrum/trajectory.hpp"
