@@ -20,3 +20,6 @@ if(orocos_kdl_FOUND)
 endif()
 
 fulcrum_add_benchmark(fulcrum_bench_trajectory trajectory trajectory/bench_trajectory.cpp)
+
+fulcrum_add_benchmark(fulcrum_bench_task task task/bench_task.cpp)
+target_compile_definitions(fulcrum_bench_task PRIVATE FULCRUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -14,6 +14,7 @@ endfunction()
 add_subdirectory(core)
 add_subdirectory(kinematics)
 add_subdirectory(trajectory)
+add_subdirectory(task)
 
 # ---- header self-containment: one generated TU per public header, including only that header ----
 file(GLOB_RECURSE fulcrum_public_headers RELATIVE "${PROJECT_SOURCE_DIR}/include"

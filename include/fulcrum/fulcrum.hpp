@@ -4,4 +4,5 @@
 
 #include "fulcrum/core.hpp"
 #include "fulcrum/kinematics.hpp"
+#include "fulcrum/task.hpp"
 #include "fulcrum/trajectory.hpp"
