@@ -27,6 +27,25 @@ struct DhJoint {
   Scalar theta_offset = 0;  ///< joint angle offset [rad]
 };
 
+namespace detail {
+
+/// The link transform of one DH joint at angle q.
+template <class Scalar>
+inline Isometry3<Scalar> dhLink(const DhJoint<Scalar>& j, Scalar q) noexcept {
+  using std::cos;
+  using std::sin;
+  const Scalar th = q + j.theta_offset;
+  const Scalar ct = cos(th), st = sin(th), ca = cos(j.alpha), sa = sin(j.alpha);
+  Isometry3<Scalar> A;
+  A.matrix() << ct, -st * ca, st * sa, j.a * ct,  //
+      st, ct * ca, -ct * sa, j.a * st,            //
+      Scalar(0), sa, ca, j.d,                     //
+      Scalar(0), Scalar(0), Scalar(0), Scalar(1);
+  return A;
+}
+
+}  // namespace detail
+
 /// An N-joint revolute chain: base → DH joints → tool.
 template <class Scalar, int N>
 struct DhChain {
@@ -47,15 +66,7 @@ template <class Scalar, int N>
   if (!core::allFinite(q)) return Status::kNonFiniteInput;
   Isometry3<Scalar> T = chain.T_base_link0;
   for (int i = 0; i < N; ++i) {
-    const DhJoint<Scalar>& j = chain.joints[i];
-    const Scalar th = q(i) + j.theta_offset;
-    const Scalar ct = cos(th), st = sin(th), ca = cos(j.alpha), sa = sin(j.alpha);
-    Isometry3<Scalar> A;
-    A.matrix() << ct, -st * ca, st * sa, j.a * ct,  //
-        st, ct * ca, -ct * sa, j.a * st,            //
-        Scalar(0), sa, ca, j.d,                     //
-        Scalar(0), Scalar(0), Scalar(0), Scalar(1);
-    T = T * A;
+    T = T * detail::dhLink(chain.joints[i], q(i));
   }
   T_base_tool = T * chain.T_linkN_tool;
   return Status::kOk;
@@ -78,15 +89,7 @@ template <class Scalar, int N>
   for (int i = 0; i < N; ++i) {
     z[i] = T.linear().col(2);
     o[i] = T.translation();
-    const DhJoint<Scalar>& j = chain.joints[i];
-    const Scalar th = q(i) + j.theta_offset;
-    const Scalar ct = cos(th), st = sin(th), ca = cos(j.alpha), sa = sin(j.alpha);
-    Isometry3<Scalar> A;
-    A.matrix() << ct, -st * ca, st * sa, j.a * ct,  //
-        st, ct * ca, -ct * sa, j.a * st,            //
-        Scalar(0), sa, ca, j.d,                     //
-        Scalar(0), Scalar(0), Scalar(0), Scalar(1);
-    T = T * A;
+    T = T * detail::dhLink(chain.joints[i], q(i));
   }
   const Isometry3<Scalar> T_tool = T * chain.T_linkN_tool;
   const Vector3<Scalar> p = T_tool.translation();
