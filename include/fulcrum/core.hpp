@@ -4,6 +4,7 @@
 #pragma once
 
 #include "fulcrum/core/assert.hpp"
+#include "fulcrum/core/fast_atan2.hpp"
 #include "fulcrum/core/finite.hpp"
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/ring_buffer.hpp"

@@ -189,11 +189,15 @@ class Arm {
     const Matrix3<Scalar> Rwb = T_world_base_.linear();
     const Vector3<Scalar> p_tip = T_world_mount * fr.T_mount_tip.translation();
     const Vector3<Scalar> p_flange = T_world_base_ * T_base_flange.translation();
+    // Rotate to world coordinates (one 3×3·3×12 product), then move the reference point to the tip.
+    Eigen::Matrix<Scalar, 3, 12> vw;
+    vw.template leftCols<6>() = J_base_flange.template topRows<3>();
+    vw.template rightCols<6>() = J_base_flange.template bottomRows<3>();
+    const Eigen::Matrix<Scalar, 3, 12> world = Rwb * vw;
+    const Vector3<Scalar> r = p_tip - p_flange;
     for (int j = 0; j < 6; ++j) {
-      const Vector3<Scalar> w = Rwb * J_base_flange.template block<3, 1>(3, j);
-      const Vector3<Scalar> v = Rwb * J_base_flange.template block<3, 1>(0, j);
-      J_world_tip.template block<3, 1>(0, j) = v + w.cross(p_tip - p_flange);  // move the reference point
-      J_world_tip.template block<3, 1>(3, j) = w;
+      J_world_tip.template block<3, 1>(0, j) = world.col(j) + world.col(6 + j).cross(r);
+      J_world_tip.template block<3, 1>(3, j) = world.col(6 + j);
     }
     const Vector3<Scalar> axes[3] = {fr.axis_roll, fr.axis_pitch, fr.axis_yaw};
     const Vector3<Scalar> points[3] = {Vector3<Scalar>::Zero(), fr.p_pitch, fr.p_yaw};

@@ -94,6 +94,8 @@ template <class Scalar>
   Scalar best_cost = std::numeric_limits<Scalar>::infinity();
   JointVector<Scalar> best_q;
   constexpr Scalar kPi = Scalar(M_PI);
+  bool single_turn[6];  // a range inside (−π, π] holds no other 2π copy: a bounds check suffices
+  for (int j = 0; j < 6; ++j) single_turn[j] = limits.lower(j) >= -kPi && limits.upper(j) <= kPi;
   for (int i = 0; i < 8; ++i) {
     if (!solutions.valid[i]) continue;
     JointVector<Scalar> c;
@@ -101,8 +103,7 @@ template <class Scalar>
     bool ok = true;
     for (int j = 0; j < 6 && ok; ++j) {
       const Scalar a = solutions.q[i](j);  // in (−π, π]
-      if (limits.lower(j) >= -kPi && limits.upper(j) <= kPi) {
-        // A range inside (−π, π] holds no other 2π copy: a bounds check suffices.
+      if (single_turn[j]) {
         ok = a >= limits.lower(j) && a <= limits.upper(j);
         c(j) = a;
       } else {

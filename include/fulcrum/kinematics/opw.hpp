@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "fulcrum/core/fast_atan2.hpp"
 #include "fulcrum/core/finite.hpp"
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/rotation.hpp"
@@ -151,7 +152,7 @@ struct UnitAngle {
   [[nodiscard]] UnitAngle operator*(const UnitAngle& o) const noexcept { return {c * o.c - s * o.s, s * o.c + c * o.s}; }
   [[nodiscard]] UnitAngle conjugate() const noexcept { return {c, -s}; }
   [[nodiscard]] UnitAngle negated() const noexcept { return {-c, -s}; }
-  [[nodiscard]] Scalar angle() const noexcept { return std::atan2(s, c); }
+  [[nodiscard]] Scalar angle() const noexcept { return core::fastAtan2(s, c); }
 };
 
 /// Rotation of the forearm frame c: Rz(θ1)·Ry(θ2 + θ3).
@@ -272,7 +273,6 @@ template <class Scalar>
 [[nodiscard]] inline Status inverse(const OpwParameters<Scalar>& p, const Isometry3<Scalar>& T_base_flange,
                                     const JointVector<Scalar>& q_seed, OpwSolutions<Scalar>& out) noexcept {
   using std::abs;
-  using std::atan2;
   using std::cos;
   using std::sin;
   using std::sqrt;
@@ -291,7 +291,7 @@ template <class Scalar>
   if (rho2 < -Tol::kReachSlack * (p.b * p.b + Scalar(1e-30))) return Status::kUnreachable;
   const Scalar rho = sqrt(rho2 > Scalar(0) ? rho2 : Scalar(0));
 
-  // Two shoulder choices: e^{iθ1} = e^{iα}·e^{−iβ} and −e^{iα}·e^{iβ}, α = arg(C_xy), β = atan2(b, ρ).
+  // Two shoulder choices: e^{iθ1} = e^{iα}·e^{−iβ} and −e^{iα}·e^{iβ}, α = arg(C_xy), β = core::fastAtan2(b, ρ).
   C e1[2];
   if (p.b == Scalar(0) && rho < Tol::kShoulderFree) {
     e1[0] = C::fromAngle(seed[0]);  // wrist centre on the J1 axis: J1 is free
@@ -307,26 +307,38 @@ template <class Scalar>
   const Scalar k2 = p.a2 * p.a2 + p.c3 * p.c3;
   const Scalar k = sqrt(k2);
   const C psi3{p.c3 / k, p.a2 / k};
-  const Scalar psi3_angle = atan2(p.a2, p.c3);
+  const Scalar psi3_angle = core::fastAtan2(p.a2, p.c3);
   const Scalar two_c2k = Scalar(2) * p.c2 * k;
 
-  OpwSolutions<Scalar> sol;
+  // The arm plane of each shoulder choice: wrist centre (x, z), and the law of cosines in Kahan's
+  // factored form, accurate at a stretched and at a folded elbow: u = 1 + cos φ, v = 1 − cos φ, with φ
+  // the angle between the upper arm and the forearm line. Reachability is known before `out` is touched.
+  Scalar xs[2], zs[2], ds[2], us[2], vs[2];
+  bool reach[2];
   for (int s = 0; s < 2; ++s) {
+    xs[s] = Cw.x() * e1[s].c + Cw.y() * e1[s].s - p.a1;
+    zs[s] = Cw.z() - p.c1;
+    ds[s] = sqrt(xs[s] * xs[s] + zs[s] * zs[s]);  // metre-scale values: no overflow, no need for hypot
+    us[s] = (ds[s] - (p.c2 - k)) * (ds[s] + (p.c2 - k)) / two_c2k;
+    vs[s] = ((p.c2 + k) - ds[s]) * ((p.c2 + k) + ds[s]) / two_c2k;
+    reach[s] = us[s] >= -Tol::kReachSlack && vs[s] >= -Tol::kReachSlack;  // else beyond reach, or inside the fold
+  }
+  if (!reach[0] && !reach[1]) return Status::kUnreachable;
+  OpwSolutions<Scalar>& sol = out;
+  for (int i = 0; i < 8; ++i) {
+    sol.valid[i] = false;
+    sol.q[i].setZero();
+    sol.singularity[i] = OpwSingularity<Scalar>{};
+  }
+  for (int s = 0; s < 2; ++s) {
+    if (!reach[s]) continue;
     const Scalar theta1 = e1[s].angle();
-    // Wrist centre in the arm plane of this shoulder choice.
-    const Scalar x = Cw.x() * e1[s].c + Cw.y() * e1[s].s - p.a1;
-    const Scalar z = Cw.z() - p.c1;
-    // Law of cosines in Kahan's factored form, accurate at a stretched and at a folded elbow:
-    // u = 1 + cos φ, v = 1 − cos φ, with φ the angle between the upper arm and the forearm line.
-    const Scalar d = sqrt(x * x + z * z);  // metre-scale values: no overflow, no need for hypot
-    Scalar u = (d - (p.c2 - k)) * (d + (p.c2 - k)) / two_c2k;
-    Scalar v = ((p.c2 + k) - d) * ((p.c2 + k) + d) / two_c2k;
-    if (u < -Tol::kReachSlack || v < -Tol::kReachSlack) continue;  // beyond reach, or inside the fold
-    u = u > Scalar(0) ? u : Scalar(0);
-    v = v > Scalar(0) ? v : Scalar(0);
+    const Scalar x = xs[s], z = zs[s], d = ds[s];
+    const Scalar u = us[s] > Scalar(0) ? us[s] : Scalar(0);
+    const Scalar v = vs[s] > Scalar(0) ? vs[s] : Scalar(0);
     const Scalar sphi_abs = sqrt(u * v);
     const Scalar cphi = Scalar(0.5) * (u - v);
-    const Scalar phi_abs = Scalar(2) * atan2(sqrt(v), sqrt(u));
+    const Scalar phi_abs = Scalar(2) * core::fastAtan2(sqrt(v), sqrt(u));
     // A wrist centre on the shoulder itself (folded elbow with c2 = k) leaves θ2 free: from the seed.
     const bool elbow_free = d < Tol::kShoulderFree;
     const C direction = elbow_free ? C::fromAngle(seed[1]) : C{z / d, x / d};  // angle from z towards x
@@ -348,12 +360,12 @@ template <class Scalar>
       const Scalar s5 = e4.c * Rce(0, 2) + e4.s * Rce(1, 2);
       const Scalar c5 = Rce(2, 2);
       const Scalar t4 = wrist_free ? seed[3] : e4.angle();
-      const Scalar t5 = atan2(s5, c5);
+      const Scalar t5 = core::fastAtan2(s5, c5);
       // θ6 from the O(1) entries of Rz(θ6) = Ry(θ5)ᵀ·Rz(θ4)ᵀ·R_ce: exact as θ5 → 0.
       const Scalar n5 = sqrt(s5 * s5 + c5 * c5);
       const Scalar m00 = (c5 / n5) * (e4.c * Rce(0, 0) + e4.s * Rce(1, 0)) - (s5 / n5) * Rce(2, 0);
       const Scalar m10 = -e4.s * Rce(0, 0) + e4.c * Rce(1, 0);
-      const Scalar t6 = atan2(m10, m00);
+      const Scalar t6 = core::fastAtan2(m10, m00);
       constexpr Scalar kPi = Scalar(M_PI);
       const Scalar theta[2][6] = {{theta1, t2, t3, t4, t5, t6}, {theta1, t2, t3, t4 + kPi, -t5, t6 - kPi}};
       for (int w = 0; w < 2; ++w) {
@@ -368,11 +380,6 @@ template <class Scalar>
       }
     }
   }
-  for (int i = 0; i < 8; ++i) {
-    if (!sol.valid[i]) sol.q[i].setZero();
-  }
-  if (sol.count() == 0) return Status::kUnreachable;
-  out = sol;
   return Status::kOk;
 }
 

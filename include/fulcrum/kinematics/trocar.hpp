@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "fulcrum/core/fast_atan2.hpp"
 #include "fulcrum/core/finite.hpp"
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/status.hpp"
@@ -68,7 +69,6 @@ template <class Scalar>
 [[nodiscard]] inline Status solveRcm(const Trocar<Scalar>& trocar, const InstrumentParameters<Scalar>& instrument,
                                      const Isometry3<Scalar>& T_world_tip, RcmSolution<Scalar>& out) noexcept {
   using std::abs;
-  using std::atan2;
   using std::cos;
   using std::sin;
   if (!core::allFinite(T_world_tip)) return Status::kNonFiniteInput;
@@ -83,7 +83,7 @@ template <class Scalar>
     return Status::kSingular;
   }
   // cos(yaw)·a + sin(yaw)·b = 0, with cos(yaw) ≥ 0.
-  const Scalar yaw = b >= Scalar(0) ? atan2(-a, b) : atan2(a, -b);
+  const Scalar yaw = b >= Scalar(0) ? core::fastAtan2(-a, b) : core::fastAtan2(a, -b);
   const Scalar cy = cos(yaw), sy = sin(yaw);
   const Vector3<Scalar> x_s = cy * x_tip + sy * z_tip;
   const Vector3<Scalar> z_pitch = -sy * x_tip + cy * z_tip;
@@ -101,7 +101,7 @@ template <class Scalar>
   out.R_world_shaft.col(2) = z_s;
   out.p_world_pitch = p_pitch;
   out.depth = depth;
-  out.pitch = atan2(z_s.cross(z_pitch).dot(x_o), z_s.dot(z_pitch));
+  out.pitch = core::fastAtan2(z_s.cross(z_pitch).dot(x_o), z_s.dot(z_pitch));
   out.yaw = yaw;
   return Status::kOk;
 }

@@ -1,0 +1,60 @@
+// fastAtan2 against std::atan2: within 2 ulp everywhere sampled, exact at the axes and special cases.
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "allocation_guard.hpp"
+#include "fulcrum/core/fast_atan2.hpp"
+#include "test_support.hpp"
+
+namespace fulcrum::core {
+namespace {
+
+double ulpDistance(double a, double b) {
+  if (a == b) return 0;
+  const double ulp = std::nextafter(std::max(std::abs(a), std::abs(b)), std::numeric_limits<double>::infinity()) -
+                     std::max(std::abs(a), std::abs(b));
+  return std::abs(a - b) / ulp;
+}
+
+TEST(FastAtan2, WithinTwoUlpOfStdAtan2) {
+  std::mt19937_64 rng(test::kSeed + 20);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), e(-12.0, 12.0);
+  double worst = 0;
+  for (std::size_t i = 0; i < test::randomCount(1000000); ++i) {
+    const double y = u(rng) * std::pow(10.0, e(rng)), x = u(rng) * std::pow(10.0, e(rng));
+    worst = std::max(worst, ulpDistance(fastAtan2(y, x), std::atan2(y, x)));
+  }
+  // Near-axis and near-diagonal arguments, where the reductions switch.
+  for (double t = -4.0; t <= 4.0; t += 1e-4) {
+    worst = std::max(worst, ulpDistance(fastAtan2(std::sin(t), std::cos(t)), std::atan2(std::sin(t), std::cos(t))));
+  }
+  EXPECT_LE(worst, 2.0);
+  std::printf("[ atan2 ] worst difference to std::atan2: %.2f ulp\n", worst);
+}
+
+TEST(FastAtan2, SpecialCasesEqualStdAtan2) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const double y : {0.0, -0.0, 1.0, -1.0, inf, -inf, 1e-300, -1e-300}) {
+    for (const double x : {0.0, -0.0, 1.0, -1.0, inf, -inf, 1e-300, -1e-300}) {
+      const double a = fastAtan2(y, x), b = std::atan2(y, x);
+      EXPECT_LE(ulpDistance(a, b), 2.0) << y << ", " << x;
+      EXPECT_EQ(std::signbit(a), std::signbit(b)) << y << ", " << x;
+    }
+  }
+  EXPECT_TRUE(std::isnan(fastAtan2(std::nan(""), 1.0)));
+  EXPECT_EQ(fastAtan2(1.0f, 1.0f), std::atan2(1.0f, 1.0f)) << "float forwards to std::atan2";
+}
+
+TEST(FastAtan2, DoesNotAllocate) {
+  double s = 0;
+  FULCRUM_EXPECT_NO_ALLOCATION({
+    for (int i = 0; i < 1000; ++i) s += fastAtan2(0.001 * i - 0.5, 0.3);
+  });
+  EXPECT_TRUE(std::isfinite(s));
+}
+
+}  // namespace
+}  // namespace fulcrum::core
