@@ -23,3 +23,15 @@ fulcrum_add_benchmark(fulcrum_bench_trajectory trajectory trajectory/bench_traje
 
 fulcrum_add_benchmark(fulcrum_bench_task task task/bench_task.cpp)
 target_compile_definitions(fulcrum_bench_task PRIVATE FULCRUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+find_package(VISP QUIET COMPONENTS visual_features vs)
+if(VISP_FOUND)
+  fulcrum_add_benchmark(fulcrum_bench_vision vision vision/bench_vision.cpp vision/bench_visp.cpp)
+  # ViSP 3.5's headers do not compile as C++20: its reference lines are a C++17 TU (the later -std wins).
+  set_source_files_properties(vision/bench_visp.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
+  target_include_directories(fulcrum_bench_vision SYSTEM PRIVATE ${VISP_INCLUDE_DIRS})
+  target_link_libraries(fulcrum_bench_vision PRIVATE ${VISP_LIBRARIES})
+else()
+  fulcrum_add_benchmark(fulcrum_bench_vision vision vision/bench_vision.cpp)
+  message(STATUS "ViSP not found: bench_vision runs without its ViSP reference lines")
+endif()

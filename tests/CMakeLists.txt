@@ -15,6 +15,7 @@ add_subdirectory(core)
 add_subdirectory(kinematics)
 add_subdirectory(trajectory)
 add_subdirectory(task)
+add_subdirectory(vision)
 
 # ---- header self-containment: one generated TU per public header, including only that header ----
 file(GLOB_RECURSE fulcrum_public_headers RELATIVE "${PROJECT_SOURCE_DIR}/include"

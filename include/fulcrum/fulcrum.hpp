@@ -6,3 +6,4 @@
 #include "fulcrum/kinematics.hpp"
 #include "fulcrum/task.hpp"
 #include "fulcrum/trajectory.hpp"
+#include "fulcrum/vision.hpp"

@@ -1,0 +1,80 @@
+/// @file
+/// Interaction matrices: the image point of [Paper] eq. (16), and stacked stereo and N-point matrices
+/// (eq. 18) with the twist transform between the cameras.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "fulcrum/core/finite.hpp"
+#include "fulcrum/core/status.hpp"
+#include "fulcrum/core/twist.hpp"
+
+namespace fulcrum::vision {
+
+/// 2×6 interaction matrix of one image point.
+template <class Scalar>
+using PointInteraction = Eigen::Matrix<Scalar, 2, 6>;
+
+/// The interaction matrix L_x of an image point x = (x, y) at depth Z (eq. 16): ẋ = L_x·ξ_c, with
+/// ξ_c = (v, ω) the camera's twist in the camera frame [Chaumette06].
+///   L_x = [ −1/Z   0    x/Z   x·y     −(1+x²)   y
+///            0   −1/Z   y/Z   1+y²    −x·y     −x ]
+/// @param x, y normalised image coordinates
+/// @param Z depth [m] (> 0)
+/// @param[out] L 2×6; untouched unless `kOk`
+/// @return `kInvalidArgument` for Z ≤ 0, `kNonFiniteInput`
+/// @see [Paper] §3.2 eq. (16)
+template <class Scalar>
+[[nodiscard]] inline Status pointInteraction(Scalar x, Scalar y, Scalar Z, PointInteraction<Scalar>& L) noexcept {
+  if (!core::allFinite(x, y, Z)) return Status::kNonFiniteInput;
+  if (!(Z > Scalar(0))) return Status::kInvalidArgument;
+  const Scalar iz = Scalar(1) / Z;
+  L << -iz, Scalar(0), x * iz, x * y, -(Scalar(1) + x * x), y,  // eq. (16)
+      Scalar(0), -iz, y * iz, Scalar(1) + y * y, -x * y, -x;
+  return Status::kOk;
+}
+
+/// The stacked stereo interaction matrix of one point seen by both cameras (eq. 18):
+/// [ẋ_L; ẋ_R] = [L_L; L_R·R_V_L]·ξ_L, with R_V_L the twist transform of R_T_L (left-camera
+/// coordinates to right-camera coordinates) and ξ_L the twist of the rig in the left-camera frame.
+/// Rank 3 for a single point (the image motion depends only on the point's 3D velocity).
+/// @param xl, xr normalised coordinates in the left and right image
+/// @param Zl, Zr depths in the left and right camera [m]
+/// @param R_V_L 6×6 twist transform (core::twistTransform of R_T_L)
+/// @param[out] L 4×6; untouched unless `kOk`
+/// @see [Paper] §3.2 eq. (18)
+template <class Scalar>
+[[nodiscard]] inline Status stereoInteraction(const Eigen::Matrix<Scalar, 2, 1>& xl, Scalar Zl,
+                                              const Eigen::Matrix<Scalar, 2, 1>& xr, Scalar Zr,
+                                              const core::Matrix6<Scalar>& R_V_L,
+                                              Eigen::Matrix<Scalar, 4, 6>& L) noexcept {
+  PointInteraction<Scalar> Ll, Lr;
+  Status s = pointInteraction(xl.x(), xl.y(), Zl, Ll);
+  if (s != Status::kOk) return s;
+  s = pointInteraction(xr.x(), xr.y(), Zr, Lr);
+  if (s != Status::kOk) return s;
+  if (!core::allFinite(R_V_L)) return Status::kNonFiniteInput;
+  L.template topRows<2>() = Ll;
+  L.template bottomRows<2>().noalias() = Lr * R_V_L;  // eq. (18)
+  return Status::kOk;
+}
+
+/// The stacked interaction matrix of N points in one camera (2N×6).
+/// @param x N×2 normalised coordinates, one point per row
+/// @param Z N depths [m]
+/// @param[out] L 2N×6; untouched unless `kOk`
+template <class Scalar, int N>
+[[nodiscard]] inline Status stackedInteraction(const Eigen::Matrix<Scalar, N, 2>& x, const Eigen::Matrix<Scalar, N, 1>& Z,
+                                               Eigen::Matrix<Scalar, 2 * N, 6>& L) noexcept {
+  Eigen::Matrix<Scalar, 2 * N, 6> tmp;
+  for (int i = 0; i < N; ++i) {
+    PointInteraction<Scalar> Li;
+    const Status s = pointInteraction(x(i, 0), x(i, 1), Z(i), Li);
+    if (s != Status::kOk) return s;
+    tmp.template block<2, 6>(2 * i, 0) = Li;
+  }
+  L = tmp;
+  return Status::kOk;
+}
+
+}  // namespace fulcrum::vision
