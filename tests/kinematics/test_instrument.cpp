@@ -27,6 +27,27 @@ TEST(Instrument, ForwardGeometry) {
   EXPECT_EQ(forward(p, q, f), Status::kNonFiniteInput);
 }
 
+TEST(Instrument, InverseRoundTripsAndRefusesInconsistentPositions) {
+  const InstrumentParameters<double> p;
+  std::mt19937_64 rng(fulcrum::test::kSeed + 401);
+  std::uniform_real_distribution<double> u(-1.2, 1.2);
+  for (int i = 0; i < 10000; ++i) {
+    const InstrumentJoints<double> q(2 * u(rng), u(rng), u(rng), 0.3);
+    InstrumentFrames<double> f;
+    ASSERT_EQ(forward(p, q, f), Status::kOk);
+    InstrumentJoints<double> back;
+    ASSERT_EQ(inverse(p, f.T_mount_tip, 0.3, back), Status::kOk);
+    EXPECT_LE((back - q).cwiseAbs().maxCoeff(), 1e-12) << i;
+  }
+  InstrumentFrames<double> f;
+  ASSERT_EQ(forward(p, InstrumentJoints<double>(0.1, 0.2, 0.3, 0.0), f), Status::kOk);
+  Isometry3<double> moved = f.T_mount_tip;
+  moved.translation().x() += 1e-3;
+  InstrumentJoints<double> out = InstrumentJoints<double>::Constant(5);
+  EXPECT_EQ(inverse(p, moved, 0.0, out), Status::kUnreachable);
+  EXPECT_EQ(out, InstrumentJoints<double>::Constant(5));
+}
+
 TEST(Instrument, CouplingRoundTripsAndPreservesPower) {
   const Coupling<double> c = Coupling<double>::makeDefault();
   std::mt19937_64 rng(fulcrum::test::kSeed + 400);

@@ -191,6 +191,8 @@ TEST(Opw, WristSingularityIsExactAndDeterministic) {
         // The branches with the original arm (J1–J3) have the singular wrist.
         if (test::maxAngleDiff(sol.q[b].head<3>(), q.head<3>()) < 1e-9) {
           EXPECT_LE(sol.singularity[b].wrist, 1e-6);
+          EXPECT_EQ(sol.singularity[b].wristSingular(), std::abs(t5) < 1e-6);
+          EXPECT_TRUE(t5 == 1e-7 || sol.singularity[b].any());
         }
       }
       if (t5 == 0.0) {
@@ -239,6 +241,7 @@ TEST(Opw, ShoulderSingularityWristCentreOnJ1Axis) {
       EXPECT_LE(dp, 1e-12);
       EXPECT_LE(dr, 1e-9);
       EXPECT_LE(sol.singularity[b].shoulder, 1e-6);
+      EXPECT_TRUE(sol.singularity[b].shoulderSingular());
     }
     EXPECT_NEAR(sol.q[0](0), seed1, 1e-12) << "J1 is free and follows the seed";
   }
@@ -269,6 +272,7 @@ TEST(Opw, StretchedElbowIsExact) {
     }
     EXPECT_TRUE(has_original) << robot.name;
     EXPECT_LE(sol.singularity[0].elbow, 1e-9) << robot.name;
+    EXPECT_TRUE(sol.singularity[0].elbowSingular()) << robot.name;
   }
 }
 

@@ -96,6 +96,41 @@ template <class Scalar>
   return Status::kOk;
 }
 
+/// Closed-form inverse of the instrument: roll, pitch and yaw that give the tip pose `T_mount_tip` in
+/// the mount frame. The orientation fixes them (R = Rz(roll)·Rx(pitch)·Ry(yaw), the solution with
+/// |pitch| ≤ 90°); the position must then be the one the geometry reaches.
+/// @param p geometry
+/// @param T_mount_tip desired tip pose in the mount frame
+/// @param jaw jaw opening to return in `q(3)` [rad]
+/// @param[out] q (roll, pitch, yaw, jaw); untouched unless `kOk`
+/// @param position_tolerance allowed distance between the reached and the desired tip position [m]
+/// @return `kUnreachable` if the position does not follow from the orientation, `kSingular` at
+///         pitch = ±90° (roll and yaw about one axis), `kNonFiniteInput`, `kNotNormalized`
+template <class Scalar>
+[[nodiscard]] inline Status inverse(const InstrumentParameters<Scalar>& p, const Isometry3<Scalar>& T_mount_tip, Scalar jaw,
+                                    InstrumentJoints<Scalar>& q, Scalar position_tolerance = Scalar(1e-9)) noexcept {
+  using std::atan2;
+  if (!core::allFinite(T_mount_tip) || !core::allFinite(jaw)) return Status::kNonFiniteInput;
+  const Matrix3<Scalar> R = T_mount_tip.linear();
+  if (!core::isRotation(R)) return Status::kNotNormalized;
+  // Rz(r)·Rx(p)·Ry(y): R(2,1) = sin p, R(0,1) = −sin r cos p, R(1,1) = cos r cos p,
+  // R(2,0) = −cos p sin y, R(2,2) = cos p cos y.
+  const Scalar cp = std::sqrt(R(0, 1) * R(0, 1) + R(1, 1) * R(1, 1));
+  if (cp < Scalar(1e-12)) return Status::kSingular;
+  InstrumentJoints<Scalar> sol;
+  sol(0) = atan2(-R(0, 1), R(1, 1));
+  sol(1) = atan2(R(2, 1), cp);
+  sol(2) = atan2(-R(2, 0), R(2, 2));
+  sol(3) = jaw;
+  InstrumentFrames<Scalar> f;
+  (void)forward(p, sol, f);
+  if ((f.T_mount_tip.translation() - T_mount_tip.translation()).norm() > position_tolerance) {
+    return Status::kUnreachable;
+  }
+  q = sol;
+  return Status::kOk;
+}
+
 /// Actuator ↔ joint coupling of a cable-driven wrist: q_joint = C · q_actuator, for the four joints
 /// (roll, pitch, yaw, jaw) and four actuators (servo motors through Oldham couplings, [Paper] §2).
 /// Positions and velocities map with C and C⁻¹; torques with the transpose, so that power is

@@ -87,12 +87,39 @@ void validate(const OpwParameters<Scalar>& p) {
   }
 }
 
+/// Below these measures a branch is reported singular, and the free joint (J1 at the shoulder, J4 at
+/// the wrist) is taken from the seed.
+template <class Scalar>
+struct OpwTolerances {
+  /// |sin θ5| below which the wrist is reported singular [-].
+  static constexpr Scalar kWristSingular = Scalar(1e-6);
+  /// Wrist centre within this distance of the J1 axis: shoulder reported singular [m].
+  static constexpr Scalar kShoulderSingular = Scalar(1e-6);
+  /// 1 − |cos φ| below this: elbow reported singular [-].
+  static constexpr Scalar kElbowSingular = Scalar(1e-9);
+  /// Below this |sin θ5| J4 is exactly free: it is taken from the seed [-].
+  static constexpr Scalar kWristFree = std::is_same_v<Scalar, float> ? Scalar(1e-6) : Scalar(1e-12);
+  /// Below this radial distance J1 is exactly free: it is taken from the seed [m].
+  static constexpr Scalar kShoulderFree = std::is_same_v<Scalar, float> ? Scalar(1e-6) : Scalar(1e-12);
+  /// A cosine beyond ±1 by at most this is clamped (rounding at the workspace boundary) [-].
+  static constexpr Scalar kReachSlack = std::is_same_v<Scalar, float> ? Scalar(1e-5) : Scalar(1e-12);
+};
+
 /// Singularity measures of one inverse branch (all ≥ 0; zero at the singularity).
 template <class Scalar>
 struct OpwSingularity {
   Scalar wrist = 0;     ///< |sin θ5|: J4 and J6 align at 0
   Scalar shoulder = 0;  ///< distance of the wrist centre from the J1 axis beyond b [m]: J1 free at 0
   Scalar elbow = 0;     ///< 1 − |cos φ|, φ the angle between upper arm and forearm line: stretched or folded at 0
+
+  /// J4 and J6 nearly aligned (|sin θ5| below `OpwTolerances::kWristSingular`).
+  [[nodiscard]] bool wristSingular() const noexcept { return wrist < OpwTolerances<Scalar>::kWristSingular; }
+  /// Wrist centre within 1 µm of the J1 axis (`OpwTolerances::kShoulderSingular`).
+  [[nodiscard]] bool shoulderSingular() const noexcept { return shoulder < OpwTolerances<Scalar>::kShoulderSingular; }
+  /// Elbow stretched or folded (`OpwTolerances::kElbowSingular`).
+  [[nodiscard]] bool elbowSingular() const noexcept { return elbow < OpwTolerances<Scalar>::kElbowSingular; }
+  /// Any of the three.
+  [[nodiscard]] bool any() const noexcept { return wristSingular() || shoulderSingular() || elbowSingular(); }
 };
 
 /// The result of `inverse`: 8 branches, each with a validity flag and singularity measures.
@@ -113,23 +140,6 @@ struct OpwSolutions {
   }
 };
 
-/// Below these measures a branch is reported singular, and the free joint (J1 at the shoulder, J4 at
-/// the wrist) is taken from the seed.
-template <class Scalar>
-struct OpwTolerances {
-  /// |sin θ5| below which the wrist is reported singular [-].
-  static constexpr Scalar kWristSingular = Scalar(1e-6);
-  /// Wrist centre within this distance of the J1 axis: shoulder reported singular [m].
-  static constexpr Scalar kShoulderSingular = Scalar(1e-6);
-  /// 1 − |cos φ| below this: elbow reported singular [-].
-  static constexpr Scalar kElbowSingular = Scalar(1e-9);
-  /// Below this |sin θ5| J4 is exactly free: it is taken from the seed [-].
-  static constexpr Scalar kWristFree = std::is_same_v<Scalar, float> ? Scalar(1e-6) : Scalar(1e-12);
-  /// Below this radial distance J1 is exactly free: it is taken from the seed [m].
-  static constexpr Scalar kShoulderFree = std::is_same_v<Scalar, float> ? Scalar(1e-6) : Scalar(1e-12);
-  /// A cosine beyond ±1 by at most this is clamped (rounding at the workspace boundary) [-].
-  static constexpr Scalar kReachSlack = std::is_same_v<Scalar, float> ? Scalar(1e-5) : Scalar(1e-12);
-};
 
 namespace detail {
 
