@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "fulcrum/core/finite.hpp"
+#include "fulcrum/core/rotation.hpp"
 #include "fulcrum/core/status.hpp"
 
 namespace fulcrum::vision {
@@ -15,9 +16,7 @@ namespace fulcrum::vision {
 /// 2-vector (pixel or normalised image coordinates).
 template <class Scalar>
 using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
-/// 3-vector.
-template <class Scalar>
-using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
+using core::Vector3;
 
 /// A pinhole camera with the OpenCV / ROS `plumb_bob` distortion model (k1, k2, p1, p2, k3).
 /// Normalised coordinates (x, y) = (X/Z, Y/Z) of a point in the camera frame (z forward) map to the
