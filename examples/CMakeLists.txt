@@ -33,3 +33,10 @@ if(FULCRUM_BUILD_TESTS)
   add_test(NAME example.plan_knot_tying COMMAND fulcrum-plan --out ${CMAKE_CURRENT_BINARY_DIR}/plan-test)
   set_tests_properties(example.plan_knot_tying PROPERTIES LABELS example)
 endif()
+
+fulcrum_add_example(fulcrum-visual-servoing MODULES vision trajectory SOURCES visual_servoing/main.cpp)
+if(FULCRUM_BUILD_TESTS)
+  add_test(NAME example.visual_servoing
+    COMMAND fulcrum-visual-servoing --runs 20 --out ${CMAKE_CURRENT_BINARY_DIR}/visual-servoing-test)
+  set_tests_properties(example.visual_servoing PROPERTIES LABELS example)
+endif()

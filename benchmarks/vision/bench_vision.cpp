@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench_support.hpp"
+#include "fulcrum/kinematics/system_config.hpp"
 #include "fulcrum/vision.hpp"
 
 namespace {
@@ -82,6 +83,66 @@ void BM_StructuredStereoLaw(benchmark::State& state) {
   fulcrum::bench::reportLatency(state, call);
 }
 BENCHMARK(BM_StructuredStereoLaw);
+
+// One cycle of the PBVS → IBVS servo in IBVS: normalise four pixels (iterative undistortion),
+// triangulate the target, the one-point stereo law, continuity and saturation.
+void BM_SwitchingServoStep(benchmark::State& state) {
+  StereoRig<double> rig;
+  rig.left.k1 = rig.right.k1 = -0.25;
+  rig.R_T_L = extrinsics();
+  SwitchingServo<double> servo(rig, SwitchingOptions<double>{});
+  ServoMeasurement<double> m;
+  m.tool_in_camera << 0.004, 0.002, 0.09;
+  (void)rig.left.project(m.tool_in_camera, m.tool_left);
+  (void)rig.right.project(Eigen::Vector3d(rig.R_T_L * m.tool_in_camera), m.tool_right);
+  const Eigen::Vector3d target(0.0, 0.0, 0.088);
+  (void)rig.left.project(target, m.target_left);
+  (void)rig.right.project(Eigen::Vector3d(rig.R_T_L * target), m.target_right);
+  m.tool_detected = m.target_detected = true;
+  Eigen::Vector3d v;
+  double t = 0;
+  auto call = [&] {
+    t += 1.0 / 30;
+    m.tool_left.x() += 1e-9;
+    benchmark::DoNotOptimize(servo.step(t, m, v));
+    benchmark::DoNotOptimize(v);
+  };
+  for (auto _ : state) call();
+  fulcrum::bench::reportAllocations(state, call);
+  fulcrum::bench::reportLatency(state, call);
+}
+BENCHMARK(BM_SwitchingServoStep);
+
+// The eye-to-hand chain: camera-frame tip velocity → world → trocar rates → RV-6SL joint rates.
+void BM_EyeToHandCommand(benchmark::State& state) {
+  const auto config = fulcrum::kinematics::SystemConfig::paperDefault();
+  const auto endoscope = config.makeArm(config.endoscopeIndex());
+  const auto arm = config.makeArm(0);
+  fulcrum::kinematics::ArmJoints<double> seed, q, qe;
+  seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
+  Isometry3d T = Isometry3d::Identity();
+  const Eigen::Vector3d d = Eigen::Vector3d(0.3, 0.1, -1).normalized();
+  T.linear() << d.unitOrthogonal(), d.cross(d.unitOrthogonal()), d;
+  T.translation() = arm.trocar().p_world_fulcrum + 0.08 * d;
+  if (arm.solve(T, 0.0, seed, q) != fulcrum::Status::kOk) state.SkipWithError("instrument pose unreachable");
+  const Eigen::Vector3d de = (endoscope.trocar().p_world_fulcrum - endoscope.baseInWorld().translation()).normalized();
+  T.linear() << de.unitOrthogonal(), de.cross(de.unitOrthogonal()), de;
+  T.translation() = endoscope.trocar().p_world_fulcrum + 0.06 * de;
+  if (endoscope.solve(T, 0.0, seed, qe) != fulcrum::Status::kOk) state.SkipWithError("endoscope pose unreachable");
+  EyeToHandChain<double> chain(endoscope, Isometry3d::Identity(), arm);
+  (void)chain.setEndoscope(qe);
+  InstrumentCommand<double> c;
+  Eigen::Vector3d v(0.01, -0.004, 0.002);
+  auto call = [&] {
+    v.x() += 1e-12;
+    benchmark::DoNotOptimize(chain.command(q, v, RollRate::kHeld, c));
+    benchmark::DoNotOptimize(c);
+  };
+  for (auto _ : state) call();
+  fulcrum::bench::reportAllocations(state, call);
+  fulcrum::bench::reportLatency(state, call);
+}
+BENCHMARK(BM_EyeToHandCommand);
 
 }  // namespace
 

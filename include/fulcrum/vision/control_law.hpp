@@ -75,6 +75,35 @@ template <class Scalar, int R>
   return Status::kOk;
 }
 
+namespace detail {
+
+/// J⁺·e for one point seen by both cameras: J (4×3) is the derivative of the four normalised
+/// coordinates with respect to the point P in the left-camera frame; J⁺·e is the point velocity
+/// that best explains the image error e (a 3×3 LDLᵀ solve of the normal equations).
+template <class Scalar>
+[[nodiscard]] inline Status stereoPointPinv(const Eigen::Matrix<Scalar, 3, 1>& P_left, const Eigen::Matrix<Scalar, 4, 1>& e,
+                                            const core::Isometry3<Scalar>& R_T_L,
+                                            Eigen::Matrix<Scalar, 3, 1>& pdot) noexcept {
+  if (!core::allFinite(P_left, e) || !core::allFinite(R_T_L)) return Status::kNonFiniteInput;
+  const Eigen::Matrix<Scalar, 3, 1> P_right = R_T_L * P_left;
+  if (!(P_left.z() > Scalar(0)) || !(P_right.z() > Scalar(0))) return Status::kInvalidArgument;
+  Eigen::Matrix<Scalar, 4, 3> J;
+  const Scalar izl = Scalar(1) / P_left.z(), izr = Scalar(1) / P_right.z();
+  J.template topRows<2>() << izl, Scalar(0), -P_left.x() * izl * izl, Scalar(0), izl, -P_left.y() * izl * izl;
+  Eigen::Matrix<Scalar, 2, 3> Jr;
+  Jr << izr, Scalar(0), -P_right.x() * izr * izr, Scalar(0), izr, -P_right.y() * izr * izr;
+  J.template bottomRows<2>().noalias() = Jr * R_T_L.linear();
+  const Eigen::Matrix<Scalar, 3, 3> JtJ = J.transpose() * J;
+  const Eigen::LDLT<Eigen::Matrix<Scalar, 3, 3>> ldlt(JtJ);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > Scalar(1e-12) * ldlt.vectorD().maxCoeff())) {
+    return Status::kSingular;
+  }
+  pdot = ldlt.solve(J.transpose() * e);
+  return Status::kOk;
+}
+
+}  // namespace detail
+
 /// The structured law for one point seen by both cameras: L = J·M with J (4×3) the derivative of the
 /// four normalised coordinates with respect to the point P in the left-camera frame and
 /// M = [−I, [P]×] (3×6) its velocity under the rig's twist, so L⁺ = M⁺·J⁺ (J full column rank,
@@ -93,25 +122,38 @@ template <class Scalar>
                                                 const core::Isometry3<Scalar>& R_T_L, Scalar gain,
                                                 core::Twist<Scalar>& xi_left) noexcept {
   xi_left.setZero();
-  if (!core::allFinite(P_left, e, gain) || !core::allFinite(R_T_L)) return Status::kNonFiniteInput;
-  const Eigen::Matrix<Scalar, 3, 1> P_right = R_T_L * P_left;
-  if (!(P_left.z() > Scalar(0)) || !(P_right.z() > Scalar(0))) return Status::kInvalidArgument;
-  Eigen::Matrix<Scalar, 4, 3> J;
-  const Scalar izl = Scalar(1) / P_left.z(), izr = Scalar(1) / P_right.z();
-  J.template topRows<2>() << izl, Scalar(0), -P_left.x() * izl * izl, Scalar(0), izl, -P_left.y() * izl * izl;
-  Eigen::Matrix<Scalar, 2, 3> Jr;
-  Jr << izr, Scalar(0), -P_right.x() * izr * izr, Scalar(0), izr, -P_right.y() * izr * izr;
-  J.template bottomRows<2>().noalias() = Jr * R_T_L.linear();
-  const Eigen::Matrix<Scalar, 3, 3> JtJ = J.transpose() * J;
-  const Eigen::LDLT<Eigen::Matrix<Scalar, 3, 3>> ldlt(JtJ);
-  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > Scalar(1e-12) * ldlt.vectorD().maxCoeff())) {
-    return Status::kSingular;
-  }
-  const Eigen::Matrix<Scalar, 3, 1> pdot = ldlt.solve(J.transpose() * e);  // J⁺·e: the point velocity
+  if (!core::allFinite(gain)) return Status::kNonFiniteInput;
+  Eigen::Matrix<Scalar, 3, 1> pdot;
+  const Status s = detail::stereoPointPinv(P_left, e, R_T_L, pdot);  // J⁺·e: the point velocity
+  if (s != Status::kOk) return s;
   // M⁺·ṗ with M = [−I, [P]×]: w = (I + PPᵀ)ṗ/(1 + ‖P‖²), then Mᵀw = (−w, −P × w).
   const Eigen::Matrix<Scalar, 3, 1> w = (pdot + P_left * P_left.dot(pdot)) / (Scalar(1) + P_left.squaredNorm());
   xi_left.template head<3>() = gain * w;                 // −λ·(−w)
   xi_left.template tail<3>() = gain * P_left.cross(w);   // −λ·(−P × w)
+  return Status::kOk;
+}
+
+/// The eye-to-hand form of the one-point stereo law: the cameras stand still and the observed point
+/// (the tool tip) moves, so the law commands the point's own velocity, v = −λ·J⁺·e, in the
+/// left-camera frame. It is the image motion M·ξ of `stereoPointVelocity`'s twist (M·M⁺ = I), i.e. the
+/// eye-in-hand law with the sign flipped, without the detour through a 6-D twist.
+/// @param P_left the tool tip in the left-camera frame [m] (from the kinematic chain or triangulated)
+/// @param e 4-vector error tool − target (x_L, y_L, x_R, y_R), normalised coordinates
+/// @param R_T_L left-camera to right-camera transform
+/// @param gain λ [1/s]
+/// @param[out] v_left commanded tip velocity in the left-camera frame [m/s]; zero on failure
+/// @return as `stereoPointVelocity`
+/// @see [Paper] §3.2 eq. (17), (18)
+template <class Scalar>
+[[nodiscard]] inline Status stereoPointMotion(const Eigen::Matrix<Scalar, 3, 1>& P_left, const Eigen::Matrix<Scalar, 4, 1>& e,
+                                              const core::Isometry3<Scalar>& R_T_L, Scalar gain,
+                                              Eigen::Matrix<Scalar, 3, 1>& v_left) noexcept {
+  v_left.setZero();
+  if (!core::allFinite(gain)) return Status::kNonFiniteInput;
+  Eigen::Matrix<Scalar, 3, 1> pdot;
+  const Status s = detail::stereoPointPinv(P_left, e, R_T_L, pdot);
+  if (s != Status::kOk) return s;
+  v_left = -gain * pdot;
   return Status::kOk;
 }
 

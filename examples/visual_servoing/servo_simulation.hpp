@@ -1,0 +1,328 @@
+// The closed-loop visual-servoing simulation of [Paper] §3.2, shared by the example
+// (fulcrum-visual-servoing) and its test (tests/vision/test_servo_simulation.cpp).
+//
+// Two RV-6SL arms of the default gantry: the endoscope arm holds the stereo endoscope still, the
+// "left" arm drives a wristed instrument through its trocar. The servo sees the truth only through
+// noisy pixels; its model of the world carries the errors the paper lists: unknown shaft deflection
+// (the tool tip is not where the kinematic chain says), stereo extrinsic error, focal-length error,
+// camera-to-robot registration error, lens distortion, pixel noise. Frames arrive at `frame_rate`;
+// between frames the instrument follows the last command at 1 kHz through the trocar-constrained map
+// (insertion and pivot rates, then exact trocar IK), so the fulcrum constraint holds to rounding.
+#pragma once
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <fulcrum/kinematics.hpp>
+#include <fulcrum/vision.hpp>
+
+namespace fulcrum::examples::servo {
+
+using core::Isometry3d;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+/// The errors of one Monte Carlo configuration.
+struct ErrorModel {
+  double deflection = 0.003;            ///< unknown lateral tool-tip offset [m]
+  double registration_angle_deg = 3.0;  ///< camera-to-robot registration: rotation error [deg]
+  double registration_offset = 0.004;   ///< and translation error [m]
+  double extrinsic_angle_deg = 0.5;     ///< stereo extrinsics: rotation error [deg]
+  double baseline_error = 0.05;         ///< and relative baseline error
+  double focal_error = 0.02;            ///< relative focal-length error
+  double noise_px = 0.3;                ///< pixel noise σ [px]
+  double k1 = -0.25;                    ///< the lenses' radial distortion (known to the servo)
+  double k2 = 0.08;                     ///< r⁴ term
+};
+
+/// Loop settings.
+struct LoopSettings {
+  double frame_rate = 30.0;   ///< camera frames per second
+  double duration = 8.0;      ///< simulated time per run [s]
+  double control_rate = 1000.0;  ///< robot interpolation rate [Hz]
+  vision::SwitchingOptions<double> servo{};  ///< the servo's options
+  bool record = false;        ///< keep per-frame traces
+};
+
+/// One frame of a recorded run.
+struct FrameRecord {
+  double t = 0;                   ///< time [s]
+  Vector2d tool_px{0, 0};         ///< tool tip, left image [px] (true projection, noise-free)
+  Vector2d target_px{0, 0};       ///< target, left image [px]
+  double error = 0;               ///< true 3-D tool–target distance [m]
+  double image_error = 0;         ///< servo's normalised image error (IBVS only)
+  double speed = 0;               ///< commanded speed [m/s]
+  vision::ServoMode mode = vision::ServoMode::kIdle;  ///< active law
+  double fulcrum_error = 0;       ///< instrument fulcrum error [m]
+};
+
+/// The outcome of one run.
+struct RunResult {
+  /// Settled with no failure: over the last second the true tip stays within 1.5 mm of its mean
+  /// position (PBVS alone settles too, at a biased point).
+  bool converged = false;
+  double settle_spread = 0;     ///< largest distance of the true tip from its mean over the last second [m]
+  Status failure = Status::kOk;  ///< first IK or chain failure, if any
+  double final_error = 0;       ///< true 3-D tool–target distance at the end [m]
+  double pbvs_error = 0;        ///< the same at the PBVS → IBVS switch (or the end of a PBVS-only run) [m]
+  double switch_time = -1;      ///< time of the switch [s] (−1: none)
+  /// Command jump at the switch: ‖v − v_PBVS‖/‖v_PBVS‖, v_PBVS what PBVS alone commands on the same frame.
+  double max_switch_jump = 0;
+  double worst_fulcrum = 0;     ///< largest fulcrum error over the run [m]
+  kinematics::ArmJoints<double> q_final;  ///< the instrument's joints at the end
+  Vector3d deflection{0, 0, 0};           ///< the run's true tip offset in the tip frame [m]
+  std::vector<FrameRecord> frames;  ///< per-frame traces when `LoopSettings::record`
+};
+
+/// The scene: arms, the true stereo endoscope, the endoscope's joint state, the work volume.
+class Scene {
+ public:
+  Scene()
+      : config_(kinematics::SystemConfig::paperDefault()),
+        endoscope_(config_.makeArm(config_.endoscopeIndex())),
+        instrument_(config_.makeArm(indexOf("left"))) {
+    // The endoscope looks along its port direction, 6 cm inside.
+    const Vector3d dir = portDirection(endoscope_);
+    Isometry3d T = Isometry3d::Identity();
+    T.linear() << dir.unitOrthogonal(), dir.cross(dir.unitOrthogonal()), dir;
+    T.translation() = endoscope_.trocar().p_world_fulcrum + 0.06 * dir;
+    kinematics::ArmJoints<double> seed;
+    seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
+    if (endoscope_.solve(T, 0.0, seed, q_endoscope_) != Status::kOk) throw InvalidInput("Scene", "endoscope pose unreachable");
+    // Left camera in the endoscope tip frame: half a baseline to the side, looking along the shaft.
+    T_tip_camera_ = Isometry3d::Identity();
+    T_tip_camera_.translation() << -0.5 * kBaseline, 0, 0;
+    truth_.left.k1 = truth_.right.k1 = -0.25;
+    truth_.left.k2 = truth_.right.k2 = 0.08;
+    truth_.R_T_L = Isometry3d::Identity();
+    truth_.R_T_L.linear() = Eigen::AngleAxisd(-0.02, Vector3d::UnitY()).toRotationMatrix();  // slight vergence
+    truth_.R_T_L.translation() << -kBaseline, 0, 0;
+    Isometry3d T_world_tip;
+    (void)endoscope_.forward(q_endoscope_, T_world_tip);
+    T_world_camera_ = T_world_tip * T_tip_camera_;
+  }
+
+  static constexpr double kBaseline = 0.0055;  ///< stereo baseline [m]
+
+  const kinematics::Arm<double>& endoscope() const { return endoscope_; }
+  const kinematics::Arm<double>& instrument() const { return instrument_; }
+  const kinematics::ArmJoints<double>& endoscopeJoints() const { return q_endoscope_; }
+  const Isometry3d& tipToCamera() const { return T_tip_camera_; }
+  const Isometry3d& cameraInWorld() const { return T_world_camera_; }
+  const vision::StereoRig<double>& trueRig() const { return truth_; }
+
+  /// A point in the camera frame at (x, y, z) → world.
+  Vector3d cameraToWorld(const Vector3d& p) const { return T_world_camera_ * p; }
+
+  /// Instrument tip pose with the wrist straight, the tip at p_world (shaft from the fulcrum).
+  Isometry3d straightTip(const Vector3d& p_world) const {
+    const Vector3d z = (p_world - instrument_.trocar().p_world_fulcrum).normalized();
+    Isometry3d T = Isometry3d::Identity();
+    const Vector3d x = z.unitOrthogonal();
+    T.linear() << x, z.cross(x), z;
+    T.translation() = p_world;
+    return T;
+  }
+
+  /// The direction of a port, into the body (as the gantry example).
+  static Vector3d portDirection(const kinematics::Arm<double>& arm) {
+    Vector3d towards_base = arm.baseInWorld().translation() - arm.trocar().p_world_fulcrum;
+    towards_base.z() = 0;
+    return (-(0.45 * towards_base.normalized() + Vector3d(0, 0, 1))).normalized();
+  }
+
+ private:
+  std::size_t indexOf(const char* name) const {
+    for (std::size_t i = 0; i < config_.arms.size(); ++i) {
+      if (config_.arms[i].name == name) return i;
+    }
+    throw InvalidInput("Scene", "no arm named " + std::string(name));
+  }
+
+  kinematics::SystemConfig config_;
+  kinematics::Arm<double> endoscope_;
+  kinematics::Arm<double> instrument_;
+  kinematics::ArmJoints<double> q_endoscope_;
+  Isometry3d T_tip_camera_;
+  Isometry3d T_world_camera_;
+  vision::StereoRig<double> truth_;
+};
+
+/// A small rigid perturbation: rotation `angle` about a random axis, translation `offset` in a random
+/// direction.
+template <class Rng>
+Isometry3d perturbation(Rng& rng, double angle, double offset) {
+  std::normal_distribution<double> n(0, 1);
+  Vector3d axis(n(rng), n(rng), n(rng)), dir(n(rng), n(rng), n(rng));
+  Isometry3d T = Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+  T.translation() = offset * dir.normalized();
+  return T;
+}
+
+/// One servo run from a start tip position to a target (both in the world, the start with the wrist
+/// straight), under the given errors; `rng` draws the errors and the pixel noise.
+template <class Rng>
+RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& target, const ErrorModel& em,
+                   const LoopSettings& ls, Rng& rng) {
+  using vision::ServoMode;
+  RunResult out;
+  constexpr double kDeg = M_PI / 180.0;
+  // The servo's (believed) model: stereo intrinsics and extrinsics, hand–eye registration.
+  std::uniform_real_distribution<double> sgn(-1, 1);
+  vision::StereoRig<double> model = scene.trueRig();
+  const double fe = sgn(rng) > 0 ? em.focal_error : -em.focal_error;
+  model.left.fx *= 1 + fe;
+  model.left.fy *= 1 + fe;
+  model.right.fx *= 1 - fe;
+  model.right.fy *= 1 - fe;
+  model.left.k1 = model.right.k1 = em.k1;
+  model.left.k2 = model.right.k2 = em.k2;
+  vision::StereoRig<double> truth = scene.trueRig();
+  truth.left.k1 = truth.right.k1 = em.k1;
+  truth.left.k2 = truth.right.k2 = em.k2;
+  const Isometry3d dx = perturbation(rng, em.extrinsic_angle_deg * kDeg, 0.0);
+  model.R_T_L.linear() = dx.linear() * truth.R_T_L.linear();
+  model.R_T_L.translation() = truth.R_T_L.translation() * (1 + (sgn(rng) > 0 ? em.baseline_error : -em.baseline_error));
+  const Isometry3d T_tip_camera_model =
+      scene.tipToCamera() * perturbation(rng, em.registration_angle_deg * kDeg, em.registration_offset);
+  vision::EyeToHandChain<double> chain(scene.endoscope(), T_tip_camera_model, scene.instrument());
+  if ((out.failure = chain.setEndoscope(scene.endoscopeJoints())) != Status::kOk) return out;
+  // Unknown shaft deflection: a lateral offset of the true tip in the tip frame.
+  std::normal_distribution<double> n(0, 1);
+  const Vector3d deflection = em.deflection * Vector3d(n(rng), n(rng), 0).normalized();
+  const kinematics::Arm<double>& arm = scene.instrument();
+  kinematics::ArmJoints<double> q;
+  kinematics::ArmJoints<double> seed;
+  seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
+  if ((out.failure = arm.solve(scene.straightTip(start), 0.0, seed, q)) != Status::kOk) return out;
+
+  vision::SwitchingServo<double> servo(model, ls.servo);
+  vision::SwitchingOptions<double> shadow_options = ls.servo;
+  shadow_options.allow_ibvs = false;
+  vision::SwitchingServo<double> shadow(model, shadow_options);  // PBVS alone on the same frames, until the switch
+  std::normal_distribution<double> noise(0, em.noise_px);
+  const Isometry3d T_camera_world = scene.cameraInWorld().inverse();
+  auto trueTip = [&](const kinematics::ArmJoints<double>& qq) {
+    Isometry3d T;
+    (void)arm.forward(qq, T);
+    return Vector3d(T * deflection);
+  };
+  auto observe = [&](const Vector3d& p_world, Vector2d& pl, Vector2d& pr) {
+    const Vector3d pc = T_camera_world * p_world;
+    const Status sl = truth.left.project(pc, pl);
+    const Status sr = truth.right.project(Vector3d(truth.R_T_L * pc), pr);
+    return sl == Status::kOk && sr == Status::kOk;
+  };
+
+  const int substeps = static_cast<int>(std::lround(ls.control_rate / ls.frame_rate));
+  const double dt = 1.0 / ls.control_rate;
+  const int frames = static_cast<int>(ls.duration * ls.frame_rate);
+  std::vector<Vector3d> last_second;
+  for (int k = 0; k <= frames; ++k) {
+    const double t = k / ls.frame_rate;
+    vision::ServoMeasurement<double> m;
+    if ((out.failure = chain.toolInCamera(q, m.tool_in_camera)) != Status::kOk) return out;
+    const Vector3d tip = trueTip(q);
+    m.tool_detected = observe(tip, m.tool_left, m.tool_right);
+    m.target_detected = observe(target, m.target_left, m.target_right);
+    FrameRecord rec;
+    if (ls.record) {
+      (void)truth.left.project(T_camera_world * tip, rec.tool_px);
+      (void)truth.left.project(T_camera_world * target, rec.target_px);
+    }
+    for (Vector2d* px : {&m.tool_left, &m.tool_right, &m.target_left, &m.target_right}) {
+      *px += Vector2d(noise(rng), noise(rng));
+    }
+    const ServoMode before = servo.state().mode;
+    Vector3d v_cam;
+    const Status s = servo.step(t, m, v_cam);
+    if (s != Status::kOk && s != Status::kStale && s != Status::kNotReady) {
+      out.failure = s;
+      return out;
+    }
+    const ServoMode now = servo.state().mode;
+    Vector3d v_shadow = Vector3d::Zero();
+    if (out.switch_time < 0) (void)shadow.step(t, m, v_shadow);
+    if (before == ServoMode::kPbvs && now == ServoMode::kIbvs && out.switch_time < 0) {
+      out.switch_time = t;
+      out.pbvs_error = (tip - target).norm();
+      out.max_switch_jump = v_shadow.norm() > 0 ? (v_cam - v_shadow).norm() / v_shadow.norm() : 0.0;
+    }
+    if (t > ls.duration - 1.0) last_second.push_back(tip);
+    if (ls.record) {
+      rec.t = t;
+      rec.error = (tip - target).norm();
+      rec.image_error = servo.state().image_error;
+      rec.speed = v_cam.norm();
+      rec.mode = now;
+      (void)arm.fulcrumError(q, rec.fulcrum_error);
+      out.frames.push_back(rec);
+    }
+    if (k == frames) break;
+    // The robot follows the command until the next frame: trocar map, rigid shaft motion about the
+    // fulcrum, exact trocar IK.
+    for (int j = 0; j < substeps; ++j) {
+      vision::InstrumentCommand<double> c;
+      if ((out.failure = chain.command(q, v_cam, vision::RollRate::kHeld, c)) != Status::kOk) return out;
+      Isometry3d T_tip;
+      (void)arm.forward(q, T_tip);
+      const Vector3d f = arm.trocar().p_world_fulcrum;
+      const Vector3d w = c.tip_twist.tail<3>();
+      const Eigen::Matrix3d R = w.norm() > 0 ? Eigen::AngleAxisd(w.norm() * dt, w.normalized()).toRotationMatrix()
+                                            : Eigen::Matrix3d::Identity();
+      Isometry3d T_next = T_tip;
+      T_next.linear() = R * T_tip.linear();
+      Isometry3d T_mount;
+      (void)arm.mountPose(q, T_mount);
+      const Vector3d z_shaft = R * T_mount.linear().col(2);
+      T_next.translation() = f + R * (T_tip.translation() - f) + c.rates.insertion * dt * z_shaft;
+      kinematics::ArmJoints<double> next;
+      if ((out.failure = arm.solve(T_next, q.instrument(3), q, next)) != Status::kOk) return out;
+      q = next;
+      double fe_now = 0;
+      (void)arm.fulcrumError(q, fe_now);
+      out.worst_fulcrum = std::max(out.worst_fulcrum, fe_now);
+    }
+  }
+  const Vector3d tip = trueTip(q);
+  out.final_error = (tip - target).norm();
+  if (out.switch_time < 0) out.pbvs_error = out.final_error;
+  Vector3d mean = Vector3d::Zero();
+  for (const Vector3d& p : last_second) mean += p / static_cast<double>(last_second.size());
+  double spread = 0;
+  for (const Vector3d& p : last_second) spread = std::max(spread, (p - mean).norm());
+  out.settle_spread = spread;
+  out.converged = !last_second.empty() && spread < 1.5e-3;
+  out.q_final = q;
+  out.deflection = deflection;
+  return out;
+}
+
+/// Draws a target and a start in the camera's view that the instrument reaches with its wrist
+/// straight; returns false if `tries` draws found none.
+template <class Rng>
+bool drawTask(const Scene& scene, Rng& rng, Vector3d& start, Vector3d& target, int tries = 100) {
+  std::uniform_real_distribution<double> lateral(-0.015, 0.015), depth(0.07, 0.10), offset(-0.03, 0.03);
+  for (int i = 0; i < tries; ++i) {
+    const Vector3d tc(lateral(rng), lateral(rng), depth(rng));
+    const Vector3d sc = tc + Vector3d(offset(rng), offset(rng), offset(rng));
+    if ((sc - tc).norm() < 0.025) continue;  // a PBVS phase first (the switch is at 15 mm)
+    target = scene.cameraToWorld(tc);
+    start = scene.cameraToWorld(sc);
+    kinematics::ArmJoints<double> seed, q;
+    seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
+    if (scene.instrument().solve(scene.straightTip(start), 0.0, seed, q) != Status::kOk) continue;
+    kinematics::ArmJoints<double> q2;
+    if (scene.instrument().solve(scene.straightTip(target), 0.0, q, q2) != Status::kOk) continue;
+    Vector2d px;
+    const Vector3d tcam = scene.cameraInWorld().inverse() * target;
+    if (scene.trueRig().left.project(tcam, px) != Status::kOk) continue;
+    if (scene.trueRig().right.project(Vector3d(scene.trueRig().R_T_L * tcam), px) != Status::kOk) continue;
+    return true;
+  }
+  return false;
+}
+
+}  // namespace fulcrum::examples::servo
