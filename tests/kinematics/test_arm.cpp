@@ -219,7 +219,15 @@ TEST_F(ArmTest, TipJacobianMatchesFiniteDifferences) {
     for (int j = 0; j < 6; ++j) q.robot(j) += u(rng);
     for (int j = 0; j < 3; ++j) q.instrument(j) += u(rng);
     Arm<double>::Jacobian J;
-    ASSERT_EQ(arm_.jacobian(q, J), Status::kOk);
+    ShaftState<double> shaft;
+    ASSERT_EQ(arm_.jacobian(q, J, &shaft), Status::kOk);
+    // The shaft state from the same pass: the tip, and a rotation whose z is the shaft's mount axis.
+    Isometry3<double> T_tip, T_mount;
+    ASSERT_EQ(arm_.forward(q, T_tip), Status::kOk);
+    ASSERT_EQ(arm_.mountPose(q, T_mount), Status::kOk);
+    EXPECT_LE((shaft.p_world_tip - T_tip.translation()).norm(), 1e-14);
+    EXPECT_LE((shaft.R_world_shaft.col(2) - T_mount.linear().col(2)).norm(), 1e-14);
+    EXPECT_LE((shaft.R_world_shaft.transpose() * shaft.R_world_shaft - Matrix3<double>::Identity()).norm(), 1e-12);
     const double h = 1e-6;
     for (int j = 0; j < 9; ++j) {
       ArmJoints<double> qp = q, qm = q;

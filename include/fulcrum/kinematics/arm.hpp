@@ -58,6 +58,13 @@ struct ArmSolveInfo {
   OpwSingularity<Scalar> singularity{};  ///< singularity measures of the chosen branch
 };
 
+/// The instrument's shaft as the trocar map sees it (`trocarRates`): the shaft frame and the tip.
+template <class Scalar>
+struct ShaftState {
+  Matrix3<Scalar> R_world_shaft = Matrix3<Scalar>::Identity();  ///< x = wrist pitch axis, z = shaft axis
+  Vector3<Scalar> p_world_tip = Vector3<Scalar>::Zero();        ///< tip (jaw centre) position [m]
+};
+
 /// One arm of the system: T_world_tip = T_world_base · FK(q) · T_flange_mount · T_mount_tip(instrument).
 ///
 /// The mount frame's z axis must coincide with the flange z axis (instrument roll and J6 turn about
@@ -177,7 +184,9 @@ class Arm {
   /// (v of the tip point, ω) in world coordinates.
   /// @param q robot and instrument joints
   /// @param[out] J_world_tip 6×9; untouched unless `kOk`
-  [[nodiscard]] Status jacobian(const ArmJoints<Scalar>& q, Jacobian& J_world_tip) const noexcept {
+  /// @param[out] shaft the shaft frame and tip position at q, from the same kinematics (may be nullptr)
+  [[nodiscard]] Status jacobian(const ArmJoints<Scalar>& q, Jacobian& J_world_tip,
+                                ShaftState<Scalar>* shaft = nullptr) const noexcept {
     Eigen::Matrix<Scalar, 6, 6> J_base_flange;
     Isometry3<Scalar> T_base_flange;
     Status s = kinematics::jacobian(robot_, q.robot, J_base_flange, &T_base_flange);
@@ -207,6 +216,7 @@ class Arm {
       J_world_tip.template block<3, 1>(0, 6 + j) = a.cross(p_tip - p);
       J_world_tip.template block<3, 1>(3, 6 + j) = a;
     }
+    if (shaft != nullptr) *shaft = shaftState(T_world_mount, fr);
     return Status::kOk;
   }
 
@@ -218,12 +228,8 @@ class Arm {
     InstrumentFrames<Scalar> fr;
     const Status s = mountAndInstrument(q, T_world_mount, fr);
     if (s != Status::kOk) return s;
-    const Vector3<Scalar> p_tip = T_world_mount * fr.T_mount_tip.translation();
-    Matrix3<Scalar> R_shaft;
-    R_shaft.col(0) = T_world_mount.linear() * fr.axis_pitch;
-    R_shaft.col(2) = T_world_mount.linear().col(2);
-    R_shaft.col(1) = R_shaft.col(2).cross(R_shaft.col(0));
-    return trocarRates(trocar_.p_world_fulcrum, R_shaft, p_tip, v_world_tip, rates);
+    const ShaftState<Scalar> shaft = shaftState(T_world_mount, fr);
+    return trocarRates(trocar_.p_world_fulcrum, shaft.R_world_shaft, shaft.p_world_tip, v_world_tip, rates);
   }
 
   /// Base pose on the gantry.
@@ -276,6 +282,15 @@ class Arm {
     q6 = std::clamp(q6, lo, hi);
     q(5) = q6;
     roll = K - s6 * q6;
+  }
+
+  static ShaftState<Scalar> shaftState(const Isometry3<Scalar>& T_world_mount, const InstrumentFrames<Scalar>& fr) noexcept {
+    ShaftState<Scalar> shaft;
+    shaft.R_world_shaft.col(0) = T_world_mount.linear() * fr.axis_pitch;
+    shaft.R_world_shaft.col(2) = T_world_mount.linear().col(2);
+    shaft.R_world_shaft.col(1) = shaft.R_world_shaft.col(2).cross(shaft.R_world_shaft.col(0));
+    shaft.p_world_tip = T_world_mount * fr.T_mount_tip.translation();
+    return shaft;
   }
 
   Status mountAndInstrument(const ArmJoints<Scalar>& q, Isometry3<Scalar>& T_world_mount,

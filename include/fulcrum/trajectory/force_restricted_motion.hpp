@@ -54,6 +54,50 @@ struct ForceEvent {
   [[nodiscard]] bool triggered() const noexcept { return cause != Cause::kNone; }
 };
 
+namespace detail {
+
+/// Checks a force watch at setup time and returns its measuring axis, normalised (zero: ‖f‖).
+/// @throws InvalidInput naming the field (non-positive threshold, deceleration or cycle, negative
+///         hysteresis or age, non-finite axis)
+template <class Scalar>
+[[nodiscard]] inline Vector3<Scalar> checkForceWatch(const ForceWatch<Scalar>& watch) {
+  if (!(watch.threshold > 0) || !std::isfinite(watch.threshold)) throw InvalidInput("ForceWatch.threshold", "must be > 0");
+  if (!(watch.braking_deceleration > 0) || !std::isfinite(watch.braking_deceleration)) {
+    throw InvalidInput("ForceWatch.braking_deceleration", "must be > 0");
+  }
+  if (!(watch.cycle > 0) || watch.max_force_age < 0) throw InvalidInput("ForceWatch.cycle", "must be > 0");
+  if (!(watch.hysteresis >= 0) || !std::isfinite(watch.hysteresis)) {
+    throw InvalidInput("ForceWatch.hysteresis", "must be >= 0");
+  }
+  if (!core::allFinite(watch.axis)) throw InvalidInput("ForceWatch.axis", "not finite");
+  return watch.axis.norm() > Scalar(0) ? Vector3<Scalar>(watch.axis.normalized()) : Vector3<Scalar>::Zero();
+}
+
+/// The watch's measure of a force sample at time t, and what it triggers: `kNonFinite` for a NaN
+/// sample, `kStale` for one older than `max_force_age` cycles (measure 0 for both), `kThreshold` above
+/// the threshold, else `kNone`.
+/// @param axis the normalised axis from `checkForceWatch`
+template <class Scalar>
+[[nodiscard]] inline Scalar forceMeasure(const ForceWatch<Scalar>& watch, const Vector3<Scalar>& axis, Scalar t,
+                                         const core::ForceSample<Scalar>& f,
+                                         typename ForceEvent<Scalar>::Cause& cause) noexcept {
+  using Cause = typename ForceEvent<Scalar>::Cause;
+  cause = Cause::kNone;
+  if (!core::allFinite(f)) {
+    cause = Cause::kNonFinite;
+    return 0;
+  }
+  if (t - f.t > Scalar(watch.max_force_age) * watch.cycle + Scalar(1e-9)) {
+    cause = Cause::kStale;
+    return 0;
+  }
+  const Scalar m = axis.squaredNorm() > Scalar(0) ? f.value.dot(axis) : f.value.norm();
+  if (m > watch.threshold) cause = Cause::kThreshold;
+  return m;
+}
+
+}  // namespace detail
+
 /// A linear motion from T_a to T_b with a force watch ([Paper] §3.1 eq. (5)). Call `step` once per
 /// control cycle, in time order, with the newest force sample: until the watch triggers it follows the
 /// linear motion; at the first sample whose measure exceeds the threshold (or a NaN or stale sample)
@@ -69,18 +113,7 @@ class ForceRestrictedMotion {
   /// @throws InvalidInput as `LinearMotion`, or for a non-positive threshold, deceleration or cycle
   ForceRestrictedMotion(const Isometry3<Scalar>& T_a, const Isometry3<Scalar>& T_b,
                         const CartesianLimits<Scalar>& limits, const ForceWatch<Scalar>& watch)
-      : nominal_(T_a, T_b, limits), current_(nominal_), watch_(watch) {
-    if (!(watch.threshold > 0) || !std::isfinite(watch.threshold)) throw InvalidInput("ForceWatch.threshold", "must be > 0");
-    if (!(watch.braking_deceleration > 0) || !std::isfinite(watch.braking_deceleration)) {
-      throw InvalidInput("ForceWatch.braking_deceleration", "must be > 0");
-    }
-    if (!(watch.cycle > 0) || watch.max_force_age < 0) throw InvalidInput("ForceWatch.cycle", "must be > 0");
-    if (!(watch.hysteresis >= 0) || !std::isfinite(watch.hysteresis)) {
-      throw InvalidInput("ForceWatch.hysteresis", "must be >= 0");
-    }
-    if (!core::allFinite(watch.axis)) throw InvalidInput("ForceWatch.axis", "not finite");
-    axis_ = watch.axis.norm() > Scalar(0) ? Vector3<Scalar>(watch.axis.normalized()) : Vector3<Scalar>::Zero();
-  }
+      : nominal_(T_a, T_b, limits), current_(nominal_), watch_(watch), axis_(detail::checkForceWatch(watch)) {}
 
   /// The nominal duration (no stop) [s].
   [[nodiscard]] Scalar duration() const noexcept { return nominal_.duration(); }
@@ -98,7 +131,7 @@ class ForceRestrictedMotion {
   [[nodiscard]] Status step(Scalar t, const core::ForceSample<Scalar>& force, MotionSample<Scalar>& out) noexcept {
     if (!std::isfinite(t)) return Status::kNonFiniteInput;
     typename Event::Cause cause = Event::Cause::kNone;
-    const Scalar m = watchMeasure(t, force, cause);
+    const Scalar m = detail::forceMeasure(watch_, axis_, t, force, cause);
     if (cause != Event::Cause::kThreshold && cause != Event::Cause::kNone) {
       // NaN or stale: no measure to record.
     } else if (m > max_measure_) {
@@ -140,20 +173,6 @@ class ForceRestrictedMotion {
 
  private:
   enum class Phase { kFollow, kBrake, kRotate, kRest };
-
-  Scalar watchMeasure(Scalar t, const core::ForceSample<Scalar>& f, typename Event::Cause& cause) const noexcept {
-    if (!core::allFinite(f)) {
-      cause = Event::Cause::kNonFinite;
-      return 0;
-    }
-    if (t - f.t > Scalar(watch_.max_force_age) * watch_.cycle + Scalar(1e-9)) {
-      cause = Event::Cause::kStale;
-      return 0;
-    }
-    const Scalar m = axis_.squaredNorm() > Scalar(0) ? f.value.dot(axis_) : f.value.norm();
-    if (m > watch_.threshold) cause = Event::Cause::kThreshold;
-    return m;
-  }
 
   void trigger(Scalar t, Scalar m, typename Event::Cause cause) noexcept {
     const ProfileState<Scalar> s = current_.profile().evaluate(t - t0_);

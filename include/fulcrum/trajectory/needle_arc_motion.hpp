@@ -96,33 +96,27 @@ class NeedleArcMotion {
   /// @param watch force threshold and braking (braking deceleration of the needle point [m/s²])
   /// @param exit_margin arc length the point travels beyond the exit [m] (≥ 0)
   /// @throws InvalidInput naming the item: a needle that would leave the tissue tangentially or go
-  ///         outward, a turn longer than the needle (the gripper would enter the tissue), bad limits
+  ///         outward, a turn longer than the needle (the gripper would enter the tissue), bad limits,
+  ///         a bad force watch (as `ForceRestrictedMotion`)
   NeedleArcMotion(const Isometry3<Scalar>& T_world_tip_entry, const CircularNeedle<Scalar>& needle,
                   const Vector3<Scalar>& surface_normal, const ProfileLimits<Scalar>& limits,
                   const ForceWatch<Scalar>& watch, Scalar exit_margin = Scalar(0.002))
-      : T0_(T_world_tip_entry), needle_(needle), watch_(watch) {
+      : T0_(T_world_tip_entry), needle_(needle), watch_(watch), axis_watch_(detail::checkForceWatch(watch)) {
     if (!core::allFinite(T_world_tip_entry) || !core::allFinite(surface_normal)) {
       throw InvalidInput("NeedleArcMotion.T_world_tip_entry", "not finite");
     }
     if (!(needle.radius > 0) || !std::isfinite(needle.radius)) throw InvalidInput("CircularNeedle.radius", "must be > 0");
     if (!(surface_normal.norm() > Scalar(0.5))) throw InvalidInput("NeedleArcMotion.surface_normal", "must be a unit vector");
     if (!(exit_margin >= 0) || !std::isfinite(exit_margin)) throw InvalidInput("NeedleArcMotion.exit_margin", "must be >= 0");
-    if (!(watch.threshold > 0) || !std::isfinite(watch.threshold)) throw InvalidInput("ForceWatch.threshold", "must be > 0");
-    if (!(watch.braking_deceleration > 0) || !std::isfinite(watch.braking_deceleration)) {
-      throw InvalidInput("ForceWatch.braking_deceleration", "must be > 0");
-    }
-    if (!(watch.cycle > 0) || watch.max_force_age < 0) throw InvalidInput("ForceWatch.cycle", "must be > 0");
-    if (!core::allFinite(watch.axis)) throw InvalidInput("ForceWatch.axis", "not finite");
-    axis_watch_ = watch.axis.norm() > Scalar(0) ? Vector3<Scalar>(watch.axis.normalized()) : Vector3<Scalar>::Zero();
     const Isometry3<Scalar> T_world_needle = T0_ * needle.T_tip_needle;
     centre_ = T_world_needle.translation();
     axis_ = T_world_needle.linear().col(2);
     entry_ = T_world_needle * Vector3<Scalar>(needle.radius, 0, 0);
-    normal_ = surface_normal.normalized();
+    const Vector3<Scalar> N = surface_normal.normalized();
     // Point on the circle: C + r(cos φ u + sin φ w); back on the surface plane where
     // a(cos φ − 1) + b sin φ = 0, a = u·N, b = w·N, i.e. φ_exit = 2·atan2(b, a) (mod 2π).
     const Vector3<Scalar> u = (entry_ - centre_) / needle.radius, w = axis_.cross(u);
-    const Scalar a = u.dot(normal_), b = w.dot(normal_);
+    const Scalar a = u.dot(N), b = w.dot(N);
     if (!(b < -Scalar(0.05))) {
       throw InvalidInput("NeedleArcMotion.surface_normal", "the needle's point must enter the tissue (not tangentially)");
     }
@@ -160,13 +154,9 @@ class NeedleArcMotion {
     if (!std::isfinite(t)) return Status::kNonFiniteInput;
     const Scalar tc = t < Scalar(0) ? Scalar(0) : (t > duration() ? duration() : t);
     if (!stopped_) {
-      bool trigger = !core::allFinite(force) ||
-                     t - force.t > Scalar(watch_.max_force_age) * watch_.cycle + Scalar(1e-9);
-      if (!trigger) {
-        const Scalar m = axis_watch_.squaredNorm() > Scalar(0) ? force.value.dot(axis_watch_) : force.value.norm();
-        trigger = m > watch_.threshold;
-      }
-      if (trigger) {
+      typename ForceEvent<Scalar>::Cause cause;
+      (void)detail::forceMeasure(watch_, axis_watch_, t, force, cause);
+      if (cause != ForceEvent<Scalar>::Cause::kNone) {
         stopped_ = true;
         const ProfileState<Scalar> p = profile_.evaluate(tc);
         stop_t_ = tc;
@@ -253,8 +243,8 @@ class NeedleArcMotion {
   Isometry3<Scalar> T0_;
   CircularNeedle<Scalar> needle_;
   ForceWatch<Scalar> watch_;
-  Vector3<Scalar> axis_watch_ = Vector3<Scalar>::Zero();
-  Vector3<Scalar> centre_, axis_, entry_, exit_, normal_;
+  Vector3<Scalar> axis_watch_;
+  Vector3<Scalar> centre_, axis_, entry_, exit_;
   Scalar exit_angle_ = 0, bite_depth_ = 0, total_angle_ = 0;
   TimeScaling<Scalar> profile_;
   bool stopped_ = false;

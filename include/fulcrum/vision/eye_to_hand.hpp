@@ -104,18 +104,13 @@ class EyeToHandChain {
     InstrumentCommand<Scalar> c;
     c.v_world = T_world_camera_.linear() * v_camera;
     c.v_base = instrument_.baseInWorld().linear().transpose() * c.v_world;
-    // The shaft frame the rates refer to (as in Arm::trocarRatesAt): x = pitch axis, z = shaft.
-    core::Isometry3<Scalar> T_world_mount;
-    Status s = instrument_.mountPose(q, T_world_mount);
+    // One pass of the instrument's kinematics: the Jacobian, and the shaft frame the rates refer to.
+    typename kinematics::Arm<Scalar>::Jacobian J;
+    kinematics::ShaftState<Scalar> shaft;
+    Status s = instrument_.jacobian(q, J, &shaft);
     if (s != Status::kOk) return s;
-    kinematics::InstrumentFrames<Scalar> fr;
-    s = kinematics::forward(instrument_.instrument(), q.instrument, fr);
-    if (s != Status::kOk) return s;
-    core::Matrix3<Scalar> R_shaft;
-    R_shaft.col(0) = T_world_mount.linear() * fr.axis_pitch;
-    R_shaft.col(2) = T_world_mount.linear().col(2);
-    R_shaft.col(1) = R_shaft.col(2).cross(R_shaft.col(0));
-    const Vector3<Scalar> p_tip = T_world_mount * fr.T_mount_tip.translation();
+    const core::Matrix3<Scalar>& R_shaft = shaft.R_world_shaft;
+    const Vector3<Scalar>& p_tip = shaft.p_world_tip;
     const Vector3<Scalar>& f = instrument_.trocar().p_world_fulcrum;
     if (roll == RollRate::kHeld) {
       s = kinematics::trocarRates(f, R_shaft, p_tip, c.v_world, c.rates);
@@ -141,9 +136,6 @@ class EyeToHandChain {
     c.tip_twist.template head<3>() = c.v_world;
     c.tip_twist.template tail<3>() =
         c.rates.pivot_x * R_shaft.col(0) + c.rates.pivot_y * R_shaft.col(1) + c.roll_rate * R_shaft.col(2);
-    typename kinematics::Arm<Scalar>::Jacobian J;
-    s = instrument_.jacobian(q, J);
-    if (s != Status::kOk) return s;
     const Eigen::Matrix<Scalar, 6, 6> Jr = J.template leftCols<6>();
     const Eigen::PartialPivLU<Eigen::Matrix<Scalar, 6, 6>> lu(Jr);
     if (!(lu.rcond() > Scalar(1e-9))) return Status::kSingular;
