@@ -6,6 +6,7 @@
 #include <random>
 #include <vector>
 
+#include <Eigen/SVD>
 #include <gtest/gtest.h>
 
 #include "allocation_guard.hpp"
@@ -55,6 +56,26 @@ TEST(ControlLaw, PseudoInverseSatisfiesMoorePenrose) {
     EXPECT_LE((P * A * P - P).norm(), 1e-12);
     EXPECT_LE(((A * P).transpose() - A * P).norm(), 1e-12);
     EXPECT_LE(((P * A).transpose() - P * A).norm(), 1e-12);
+  }
+  // The thin side: random 4×6 and 2×6 (the mono point), and against Eigen's two-sided JacobiSVD.
+  for (int i = 0; i < 200; ++i) {
+    Eigen::Matrix<double, 4, 6> A;
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 6; ++c) A(r, c) = u(rng);
+    }
+    Eigen::Matrix<double, 6, 4> P;
+    ASSERT_EQ(pseudoInverse(A, 1e-6, -1, P), Status::kOk);
+    EXPECT_LE((A * P * A - A).norm(), 1e-12);
+    EXPECT_LE((P * A * P - P).norm(), 1e-12 * std::max(1.0, P.norm()));
+    EXPECT_LE(((A * P).transpose() - A * P).norm(), 1e-12);
+    EXPECT_LE(((P * A).transpose() - P * A).norm(), 1e-12);
+    const Eigen::Matrix<double, 6, 4> ref = A.jacobiSvd(Eigen::ComputeFullU | Eigen::ComputeFullV).solve(
+        Eigen::Matrix4d::Identity());
+    EXPECT_LE((P - ref).norm(), 1e-12 * ref.norm());
+    Eigen::Matrix<double, 6, 2> P2;
+    const Eigen::Matrix<double, 2, 6> A2 = A.topRows<2>();
+    ASSERT_EQ(pseudoInverse(A2, 1e-6, -1, P2), Status::kOk);
+    EXPECT_LE((A2 * P2 - Eigen::Matrix2d::Identity()).norm(), 1e-12);
   }
   // Rank-deficient: the single stereo point.
   const Eigen::Matrix<double, 4, 6> L = stereoMatrix(Eigen::Vector3d(0.01, -0.005, 0.08), stereoExtrinsics());

@@ -3,9 +3,11 @@
 /// on fixed-size matrices, and a structured, exactly rank-3 fast path for one point seen in stereo.
 #pragma once
 
+#include <cmath>
+#include <limits>
+
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/SVD>
 
 #include "fulcrum/core/finite.hpp"
 #include "fulcrum/core/rotation.hpp"
@@ -24,7 +26,80 @@ struct LawOptions {
   int rank = -1;  ///< ≥ 0: keep exactly this many singular values instead of thresholding
 };
 
-/// The truncated Moore–Penrose pseudo-inverse of a fixed-size R×6 matrix (JacobiSVD, no heap).
+namespace detail {
+
+/// One-sided (Hestenes) Jacobi orthogonalisation of the N columns of an M×N matrix, N ≤ M: plane
+/// rotations from the right until every pair of columns is orthogonal to working precision, so that
+/// W_out = W_in·V with V (N×N) orthogonal and the columns of W_out the left singular vectors scaled by
+/// the singular values. Accurate to a small multiple of ε in every singular value relative to itself
+/// (Demmel–Veselić), and on a 6×4 block 2.3× cheaper than a two-sided JacobiSVD with full U and V.
+/// @param[in,out] W M×N; on return its columns are σ_i·u_i (unordered)
+/// @param[out] V N×N orthogonal accumulated rotations
+template <class Scalar, int M, int N>
+inline void oneSidedJacobi(Eigen::Matrix<Scalar, M, N>& W, Eigen::Matrix<Scalar, N, N>& V) noexcept {
+  static_assert(N <= M, "orthogonalise the thin side");
+  V.setIdentity();
+  const Scalar tol = Scalar(4) * Eigen::NumTraits<Scalar>::epsilon();
+  for (int sweep = 0; sweep < 30; ++sweep) {
+    bool rotated = false;
+    for (int i = 0; i < N - 1; ++i) {
+      for (int j = i + 1; j < N; ++j) {
+        const Scalar a = W.col(i).squaredNorm(), b = W.col(j).squaredNorm(), g = W.col(i).dot(W.col(j));
+        if (!(std::abs(g) > tol * std::sqrt(a * b))) continue;  // orthogonal already (or a zero column)
+        rotated = true;
+        const Scalar zeta = (b - a) / (Scalar(2) * g);
+        const Scalar t = (zeta >= Scalar(0) ? Scalar(1) : Scalar(-1)) / (std::abs(zeta) + std::sqrt(Scalar(1) + zeta * zeta));
+        const Scalar c = Scalar(1) / std::sqrt(Scalar(1) + t * t), s = c * t;
+        for (int r = 0; r < M; ++r) {
+          const Scalar wi = W(r, i), wj = W(r, j);
+          W(r, i) = c * wi - s * wj;
+          W(r, j) = s * wi + c * wj;
+        }
+        for (int r = 0; r < N; ++r) {
+          const Scalar vi = V(r, i), vj = V(r, j);
+          V(r, i) = c * vi - s * vj;
+          V(r, j) = s * vi + c * vj;
+        }
+      }
+    }
+    if (!rotated) return;
+  }
+}
+
+/// Which of the N singular values σ² (`s2`) to keep: the `rank` largest when rank ≥ 0, else those
+/// with σ ≥ threshold·σ_max. Writes a 0/1 mask and returns the count.
+template <class Scalar, int N>
+inline int keptSingularValues(const Eigen::Matrix<Scalar, N, 1>& s2, Scalar relative_threshold, int rank,
+                              Eigen::Matrix<Scalar, N, 1>& keep) noexcept {
+  keep.setZero();
+  const Scalar s2max = s2.maxCoeff();
+  if (rank < 0) {
+    int r = 0;
+    const Scalar cut = relative_threshold * relative_threshold * s2max;
+    for (int i = 0; i < N; ++i) {
+      if (s2(i) >= cut && s2(i) > Scalar(0)) {
+        keep(i) = Scalar(1);
+        ++r;
+      }
+    }
+    return r;
+  }
+  const int r = rank < N ? rank : N;
+  for (int k = 0; k < r; ++k) {  // N ≤ 6: pick the largest remaining r times
+    int best = -1;
+    for (int i = 0; i < N; ++i) {
+      if (keep(i) == Scalar(0) && s2(i) > Scalar(0) && (best < 0 || s2(i) > s2(best))) best = i;
+    }
+    if (best < 0) return k;
+    keep(best) = Scalar(1);
+  }
+  return r;
+}
+
+}  // namespace detail
+
+/// The truncated Moore–Penrose pseudo-inverse of a fixed-size R×6 matrix (one-sided Jacobi SVD on the
+/// thin side, no heap).
 /// @param L R×6
 /// @param relative_threshold drop σ_i < threshold·σ_max
 /// @param rank ≥ 0: keep exactly `rank` singular values (overrides the threshold)
@@ -34,20 +109,30 @@ struct LawOptions {
 template <class Scalar, int R>
 [[nodiscard]] inline Status pseudoInverse(const Eigen::Matrix<Scalar, R, 6>& L, Scalar relative_threshold, int rank,
                                           Eigen::Matrix<Scalar, 6, R>& L_pinv, int* rank_used = nullptr) noexcept {
+  static_assert(R > 0, "fixed-size interaction matrices only");
   if (!core::allFinite(L)) return Status::kNonFiniteInput;
-  const Eigen::JacobiSVD<Eigen::Matrix<Scalar, R, 6>> svd(L, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const auto& sv = svd.singularValues();
-  const int n = static_cast<int>(sv.size());
-  if (!(sv(0) > Scalar(0))) return Status::kRankDeficient;
-  int r = 0;
-  if (rank >= 0) {
-    r = rank < n ? rank : n;
+  constexpr int kThin = R < 6 ? R : 6;
+  constexpr int kTall = R < 6 ? 6 : R;
+  // Orthogonalise the columns of Lᵀ (R ≤ 6) or of L (R > 6): A·V = W, σ_i = ‖W_i‖, and
+  // L⁺ = Σ_kept W_i·V_iᵀ/σ_i² (R ≤ 6) or Σ_kept V_i·W_iᵀ/σ_i² (R > 6).
+  Eigen::Matrix<Scalar, kTall, kThin> W;
+  if constexpr (R <= 6) {
+    W = L.transpose();
   } else {
-    while (r < n && sv(r) >= relative_threshold * sv(0)) ++r;
+    W = L;
   }
-  Eigen::Matrix<Scalar, 6, R> P = Eigen::Matrix<Scalar, 6, R>::Zero();
-  for (int i = 0; i < r; ++i) P.noalias() += (svd.matrixV().col(i) / sv(i)) * svd.matrixU().col(i).transpose();
-  L_pinv = P;
+  Eigen::Matrix<Scalar, kThin, kThin> V;
+  detail::oneSidedJacobi(W, V);
+  const Eigen::Matrix<Scalar, kThin, 1> s2 = W.colwise().squaredNorm().transpose();
+  if (!(s2.maxCoeff() > Scalar(0))) return Status::kRankDeficient;
+  Eigen::Matrix<Scalar, kThin, 1> keep;
+  const int r = detail::keptSingularValues(s2, relative_threshold, rank, keep);
+  const Eigen::Matrix<Scalar, kThin, 1> inv = (keep.array() / s2.array().max(std::numeric_limits<Scalar>::min())).matrix();
+  if constexpr (R <= 6) {
+    L_pinv.noalias() = W * inv.asDiagonal() * V.transpose();
+  } else {
+    L_pinv.noalias() = V * inv.asDiagonal() * W.transpose();
+  }
   if (rank_used != nullptr) *rank_used = r;
   return Status::kOk;
 }

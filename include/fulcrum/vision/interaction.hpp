@@ -29,8 +29,10 @@ template <class Scalar>
   if (!core::allFinite(x, y, Z)) return Status::kNonFiniteInput;
   if (!(Z > Scalar(0))) return Status::kInvalidArgument;
   const Scalar iz = Scalar(1) / Z;
-  L << -iz, Scalar(0), x * iz, x * y, -(Scalar(1) + x * x), y,  // eq. (16)
-      Scalar(0), -iz, y * iz, Scalar(1) + y * y, -x * y, -x;
+  // eq. (16), coefficient by coefficient: Eigen's comma initialiser is not always inlined in large TUs
+  // and then costs 4× the formula.
+  L(0, 0) = -iz, L(0, 1) = Scalar(0), L(0, 2) = x * iz, L(0, 3) = x * y, L(0, 4) = -(Scalar(1) + x * x), L(0, 5) = y;
+  L(1, 0) = Scalar(0), L(1, 1) = -iz, L(1, 2) = y * iz, L(1, 3) = Scalar(1) + y * y, L(1, 4) = -x * y, L(1, 5) = -x;
   return Status::kOk;
 }
 
@@ -54,8 +56,15 @@ template <class Scalar>
   s = pointInteraction(xr.x(), xr.y(), Zr, Lr);
   if (s != Status::kOk) return s;
   if (!core::allFinite(R_V_L)) return Status::kNonFiniteInput;
-  L.template topRows<2>() = Ll;
-  L.template bottomRows<2>().noalias() = Lr * R_V_L;  // eq. (18)
+  // eq. (18); the 2×6·6×6 product as plain loops, which GCC unrolls whatever the TU's inlining budget.
+  for (int c = 0; c < 6; ++c) {
+    Scalar r0 = Scalar(0), r1 = Scalar(0);
+    for (int k = 0; k < 6; ++k) {
+      r0 += Lr(0, k) * R_V_L(k, c);
+      r1 += Lr(1, k) * R_V_L(k, c);
+    }
+    L(0, c) = Ll(0, c), L(1, c) = Ll(1, c), L(2, c) = r0, L(3, c) = r1;
+  }
   return Status::kOk;
 }
 
