@@ -15,6 +15,8 @@ include(GNUInstallDirs)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CHOLMOD REQUIRED)
+# fem's multi-rate simulation runs its deformation loop on a std::thread.
+find_package(Threads REQUIRED)
 # JSON files (system configuration, task definitions): Debian's nlohmann-json3-dev, header-only.
 find_package(nlohmann_json 3 REQUIRED)
 
@@ -30,7 +32,7 @@ set(FULCRUM_MODULES core kinematics trajectory fem io task skill vision haptics)
 set(fulcrum_deps_core Eigen3::Eigen)
 set(fulcrum_deps_kinematics fulcrum_core nlohmann_json::nlohmann_json)
 set(fulcrum_deps_trajectory fulcrum_core)
-set(fulcrum_deps_fem fulcrum_core SuiteSparse::CHOLMOD)
+set(fulcrum_deps_fem fulcrum_core SuiteSparse::CHOLMOD Threads::Threads)
 set(fulcrum_deps_io fulcrum_core)
 set(fulcrum_deps_task fulcrum_core fulcrum_trajectory fulcrum_io nlohmann_json::nlohmann_json)
 set(fulcrum_deps_skill fulcrum_task fulcrum_trajectory fulcrum_kinematics fulcrum_io)

@@ -35,3 +35,5 @@ else()
   fulcrum_add_benchmark(fulcrum_bench_vision vision vision/bench_vision.cpp)
   message(STATUS "ViSP not found: bench_vision runs without its ViSP reference lines")
 endif()
+
+fulcrum_add_benchmark(fulcrum_bench_fem fem fem/bench_fem.cpp)

@@ -8,6 +8,7 @@
 #include "fulcrum/core/finite.hpp"
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/ring_buffer.hpp"
+#include "fulcrum/core/triple_buffer.hpp"
 #include "fulcrum/core/rotation.hpp"
 #include "fulcrum/core/sample.hpp"
 #include "fulcrum/core/status.hpp"

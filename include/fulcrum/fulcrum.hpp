@@ -3,6 +3,7 @@
 #pragma once
 
 #include "fulcrum/core.hpp"
+#include "fulcrum/fem.hpp"
 #include "fulcrum/kinematics.hpp"
 #include "fulcrum/task.hpp"
 #include "fulcrum/trajectory.hpp"

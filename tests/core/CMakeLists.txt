@@ -4,4 +4,5 @@ fulcrum_add_test_module(core
   test_fast_atan2.cpp
   test_ring_buffer.cpp
   test_rotation.cpp
+  test_triple_buffer.cpp
   test_twist.cpp)

@@ -4,6 +4,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <random>
+#include <string>
+
+#include "fulcrum/core/invalid_input.hpp"
 
 #include <Eigen/Geometry>
 
@@ -11,6 +14,17 @@ namespace fulcrum::test {
 
 /// `base` multiplied by the scale given as --fulcrum-scale=K or FULCRUM_TEST_SCALE=K (default 1).
 std::size_t randomCount(std::size_t base);
+
+/// Runs `f` and returns the message of the `InvalidInput` it throws ("" when it throws nothing).
+template <class F>
+std::string invalidInputMessage(F&& f) {
+  try {
+    f();
+  } catch (const InvalidInput& e) {
+    return e.what();
+  }
+  return "";
+}
 
 /// The one seed randomized tests start from (each test adds its own offset).
 inline constexpr std::uint64_t kSeed = 20261213;

@@ -1,0 +1,273 @@
+/// @file
+/// Shifted-Heaviside enrichment of cut elements ([Paper] eq. 19, 22): which elements are cut, which
+/// nodes carry enriched dofs (front rule, drop threshold), and the enriched blocks K^UA, K^AA (and the
+/// same for M), each a cut element's matrix weighted by its volume fractions.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+#include "fulcrum/fem/assembly.hpp"
+#include "fulcrum/fem/cut.hpp"
+
+namespace fulcrum::fem {
+
+/// Options of the enrichment.
+struct EnrichmentOptions {
+  /// Nodes of elements on the crack front (partially cut) stay unenriched. Without this rule an
+  /// enriched node's jump ends abruptly at the face of the uncut front element: a spurious crack
+  /// opens along element faces.
+  bool front_rule = true;
+  /// A node is not enriched when the part of its support on the far side of the cut (where its
+  /// shifted Heaviside is non-zero) is below this fraction of its support: the enriched dof would be
+  /// nearly singular (κ grows like 1/fraction).
+  double drop_threshold = 1e-3;
+};
+
+/// The cut state of one element.
+struct ElementCut {
+  CutKind kind = CutKind::kUncut;  ///< uncut, fully cut, or on the front
+  double fraction = 0.0;           ///< V_a/V: volume fraction on the positive side (φ > 0)
+  std::array<bool, 4> positive{};  ///< H_i: node i lies on the positive side
+};
+
+/// What an `Enrichment::update` changed, as enriched node ids.
+struct EnrichmentChange {
+  std::vector<int> added;    ///< newly enriched nodes (slots appended)
+  std::vector<int> changed;  ///< already enriched nodes whose enriched rows changed
+  bool removed = false;      ///< some node lost its enrichment: slots were renumbered
+  /// True if nothing changed.
+  [[nodiscard]] bool empty() const noexcept { return added.empty() && changed.empty() && !removed; }
+};
+
+/// Bookkeeping of the enrichment as the cut advances. Enriched node k (slot k) owns enriched dofs
+/// 3k, 3k+1, 3k+2 (appended after the 3n standard dofs). Slots are stable while nodes are only added.
+class Enrichment {
+ public:
+  /// @param assembler the assembled standard model (element matrices, volumes; must outlive this)
+  /// @param excluded nodes that may never be enriched (Dirichlet and contact nodes)
+  /// @param options front rule, drop threshold
+  Enrichment(const Assembler& assembler, const std::vector<int>& excluded, EnrichmentOptions options = {})
+      : asm_(assembler), options_(options) {
+    const TetMesh& mesh = assembler.mesh();
+    cuts_.resize(mesh.elements.size());
+    phi_.assign(static_cast<std::size_t>(mesh.nodeCount()), 0.0);
+    slot_.assign(static_cast<std::size_t>(mesh.nodeCount()), -1);
+    excluded_.assign(static_cast<std::size_t>(mesh.nodeCount()), 0);
+    for (int i : excluded) {
+      if (i < 0 || i >= mesh.nodeCount()) throw InvalidInput("node " + std::to_string(i), "out of range");
+      excluded_[static_cast<std::size_t>(i)] = 1;
+    }
+    node_elements_.resize(static_cast<std::size_t>(mesh.nodeCount()));
+    support_.assign(static_cast<std::size_t>(mesh.nodeCount()), 0.0);
+    for (int e = 0; e < mesh.elementCount(); ++e) {
+      for (int i : mesh.elements[static_cast<std::size_t>(e)]) {
+        node_elements_[static_cast<std::size_t>(i)].push_back(e);
+        support_[static_cast<std::size_t>(i)] += std::abs(mesh.volume(e));
+      }
+    }
+  }
+
+  /// Re-evaluates the cut against `surface` for the elements near it (its bounding box inflated by the
+  /// longest element edge): nodal signed distances, element kinds and fractions, and the enriched node
+  /// set. When `surface` is the previous call's surface with blade segments appended (same first
+  /// segment, more segments), only the region swept since the previous last segment is re-evaluated:
+  /// the cost of an update then follows the blade's advance, not the incision's length. Setup-time
+  /// (allocates).
+  EnrichmentChange update(const CutSurface& surface) {
+    const TetMesh& mesh = asm_.mesh();
+    EnrichmentChange change;
+    if (surface.triangleCount() == 0) return change;
+    if (h_ == 0.0) {
+      for (const Tet& t : mesh.elements) {
+        for (int a = 0; a < 4; ++a) {
+          for (int b = a + 1; b < 4; ++b) h_ = std::max(h_, (mesh.nodes[t[a]] - mesh.nodes[t[b]]).norm());
+        }
+      }
+    }
+    const bool grown = seen_segments_ >= 2 && surface.segmentCount() > seen_segments_ && surface.segment(0) == first_segment_;
+    const Eigen::AlignedBox3d box = surface.bounds(h_, grown ? seen_segments_ - 1 : 0);
+    seen_segments_ = surface.segmentCount();
+    first_segment_ = surface.segment(0);
+    std::vector<char> near(static_cast<std::size_t>(mesh.nodeCount()), 0);
+    for (int i = 0; i < mesh.nodeCount(); ++i) {
+      if (box.contains(mesh.nodes[static_cast<std::size_t>(i)])) {
+        near[static_cast<std::size_t>(i)] = 1;
+        phi_[static_cast<std::size_t>(i)] = surface.signedDistance(mesh.nodes[static_cast<std::size_t>(i)]);
+      }
+    }
+    std::vector<char> touched(static_cast<std::size_t>(mesh.nodeCount()), 0);  // nodes of elements whose cut changed
+    for (int e = 0; e < mesh.elementCount(); ++e) {
+      const Tet& t = mesh.elements[static_cast<std::size_t>(e)];
+      bool all_near = true;
+      for (int i : t) all_near = all_near && near[static_cast<std::size_t>(i)] != 0;
+      if (!all_near) continue;
+      std::array<Eigen::Vector3d, 4> x;
+      Eigen::Vector4d phi;
+      for (int a = 0; a < 4; ++a) {
+        x[static_cast<std::size_t>(a)] = mesh.nodes[t[a]];
+        phi(a) = phi_[static_cast<std::size_t>(t[a])];
+      }
+      ElementCut c;
+      c.kind = surface.classify(x, phi, 1e-9 * h_);
+      if (c.kind == CutKind::kCut) {
+        c.fraction = positiveVolumeFraction(phi);
+        for (int a = 0; a < 4; ++a) c.positive[static_cast<std::size_t>(a)] = phi(a) > 0.0;
+      }
+      ElementCut& old = cuts_[static_cast<std::size_t>(e)];
+      if (old.kind != c.kind || old.fraction != c.fraction || old.positive != c.positive) {
+        old = c;
+        for (int i : t) touched[static_cast<std::size_t>(i)] = 1;
+      }
+    }
+    // The enriched node set.
+    std::vector<int> want;
+    for (int i = 0; i < mesh.nodeCount(); ++i) {
+      if (enrichable(i)) want.push_back(i);
+    }
+    for (int i = 0; i < mesh.nodeCount(); ++i) {
+      const bool is = slot_[static_cast<std::size_t>(i)] >= 0;
+      const bool should = std::binary_search(want.begin(), want.end(), i);
+      if (is && !should) change.removed = true;
+    }
+    if (change.removed) {
+      std::fill(slot_.begin(), slot_.end(), -1);
+      nodes_.clear();
+    }
+    for (int i : want) {
+      if (slot_[static_cast<std::size_t>(i)] < 0) {
+        slot_[static_cast<std::size_t>(i)] = static_cast<int>(nodes_.size());
+        nodes_.push_back(i);
+        change.added.push_back(i);
+      } else if (touched[static_cast<std::size_t>(i)] != 0) {
+        change.changed.push_back(i);
+      }
+    }
+    return change;
+  }
+
+  /// Builds the enriched blocks of X = cK·K + cM·M (eq. 22; K and M alike): `XUA` (3n × m, sparse) and
+  /// `XAA` (m × m, dense), m = 3·enrichedNodeCount(). A cut element with volume fractions
+  /// f_a = V_a/V, f_b = V_b/V and shifted Heavisides Ψ_a,i = 1 − H_i, Ψ_b,i = −H_i contributes
+  /// X^UA_ij = (f_a Ψ_a,j + f_b Ψ_b,j)·X_ij and X^AA_ij = (f_a Ψ_a,i Ψ_a,j + f_b Ψ_b,i Ψ_b,j)·X_ij.
+  /// @see [Paper] §4.1.1 eq. (22)
+  void blocks(double cK, double cM, SparseMatrix& XUA, Eigen::MatrixXd& XAA) const {
+    const TetMesh& mesh = asm_.mesh();
+    const int m = enrichedDofCount();
+    std::vector<Eigen::Triplet<double>> trip;
+    XAA.setZero(m, m);
+    for (int e = 0; e < mesh.elementCount(); ++e) {
+      const ElementCut& c = cuts_[static_cast<std::size_t>(e)];
+      if (c.kind != CutKind::kCut) continue;
+      const Tet& t = mesh.elements[static_cast<std::size_t>(e)];
+      const Matrix12d X = cK * asm_.elementK(e) + cM * asm_.elementM(e);
+      const double fa = c.fraction, fb = 1.0 - c.fraction;
+      std::array<double, 4> pa{}, pb{};
+      for (int a = 0; a < 4; ++a) {
+        pa[static_cast<std::size_t>(a)] = c.positive[static_cast<std::size_t>(a)] ? 0.0 : 1.0;   // Ψ_a = 1 − H
+        pb[static_cast<std::size_t>(a)] = c.positive[static_cast<std::size_t>(a)] ? -1.0 : 0.0;  // Ψ_b = −H
+      }
+      for (int j = 0; j < 4; ++j) {
+        const int sj = slot_[static_cast<std::size_t>(t[j])];
+        if (sj < 0) continue;
+        const double wj = fa * pa[static_cast<std::size_t>(j)] + fb * pb[static_cast<std::size_t>(j)];
+        for (int i = 0; i < 4; ++i) {
+          for (int r = 0; r < 3; ++r) {
+            for (int k = 0; k < 3; ++k) {
+              const double v = X(3 * i + r, 3 * j + k);
+              if (wj != 0.0) trip.emplace_back(3 * t[i] + r, 3 * sj + k, wj * v);
+              const int si = slot_[static_cast<std::size_t>(t[i])];
+              if (si >= 0) {
+                const double wij = fa * pa[static_cast<std::size_t>(i)] * pa[static_cast<std::size_t>(j)] +
+                                   fb * pb[static_cast<std::size_t>(i)] * pb[static_cast<std::size_t>(j)];
+                XAA(3 * si + r, 3 * sj + k) += wij * v;
+              }
+            }
+          }
+        }
+      }
+    }
+    XUA.resize(3 * mesh.nodeCount(), m);
+    XUA.setFromTriplets(trip.begin(), trip.end());
+  }
+
+  /// Number of enriched nodes.
+  [[nodiscard]] int enrichedNodeCount() const noexcept { return static_cast<int>(nodes_.size()); }
+  /// Number of enriched dofs (3 per enriched node).
+  [[nodiscard]] int enrichedDofCount() const noexcept { return 3 * enrichedNodeCount(); }
+  /// Enriched node ids, by slot.
+  [[nodiscard]] const std::vector<int>& enrichedNodes() const noexcept { return nodes_; }
+  /// Slot of node `i`, −1 if not enriched.
+  [[nodiscard]] int slot(int i) const noexcept { return slot_[static_cast<std::size_t>(i)]; }
+  /// Cut state of element `e`.
+  [[nodiscard]] const ElementCut& element(int e) const noexcept { return cuts_[static_cast<std::size_t>(e)]; }
+  /// Nodal signed distance of node `i` (valid near the cut).
+  [[nodiscard]] double phi(int i) const noexcept { return phi_[static_cast<std::size_t>(i)]; }
+  /// Number of fully cut elements.
+  [[nodiscard]] int cutElementCount() const noexcept {
+    return static_cast<int>(std::count_if(cuts_.begin(), cuts_.end(), [](const ElementCut& c) { return c.kind == CutKind::kCut; }));
+  }
+  /// The options.
+  [[nodiscard]] const EnrichmentOptions& options() const noexcept { return options_; }
+
+  /// The displacement of point `x` inside element `e` from standard nodal values `u` (3n) and
+  /// enriched values `a` (m), eq. (19): Σ N_i u_i + Σ_j N_j (H(x) − H_j) a_j.
+  /// @param e element
+  /// @param barycentric the point's barycentric coordinates in e (sum 1)
+  /// @param positive_side H(x): which side of the cut the point is on (ignored for uncut elements)
+  /// @param u standard nodal displacements (3n) [m]
+  /// @param a enriched dof values (m) [m]
+  [[nodiscard]] Eigen::Vector3d displacementAt(int e, const Eigen::Vector4d& barycentric, bool positive_side, const Eigen::VectorXd& u,
+                                               const Eigen::VectorXd& a) const noexcept {
+    const Tet& t = asm_.mesh().elements[static_cast<std::size_t>(e)];
+    const ElementCut& c = cuts_[static_cast<std::size_t>(e)];
+    Eigen::Vector3d out = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 4; ++i) {
+      out += barycentric(i) * u.segment<3>(3 * t[i]);
+      const int s = slot_[static_cast<std::size_t>(t[i])];
+      if (c.kind == CutKind::kCut && s >= 0) {
+        const double psi = (positive_side ? 1.0 : 0.0) - (c.positive[static_cast<std::size_t>(i)] ? 1.0 : 0.0);  // eq. (19)
+        out += barycentric(i) * psi * a.segment<3>(3 * s);
+      }
+    }
+    return out;
+  }
+
+ private:
+  [[nodiscard]] bool enrichable(int i) const {
+    if (excluded_[static_cast<std::size_t>(i)] != 0) return false;
+    bool in_cut = false;
+    double far_side = 0.0;
+    for (int e : node_elements_[static_cast<std::size_t>(i)]) {
+      const ElementCut& c = cuts_[static_cast<std::size_t>(e)];
+      if (c.kind == CutKind::kFront && options_.front_rule) return false;
+      if (c.kind != CutKind::kCut) continue;
+      in_cut = true;
+      const Tet& t = asm_.mesh().elements[static_cast<std::size_t>(e)];
+      const int local = static_cast<int>(std::find(t.begin(), t.end(), i) - t.begin());
+      const double V = std::abs(asm_.mesh().volume(e));
+      far_side += c.positive[static_cast<std::size_t>(local)] ? (1.0 - c.fraction) * V : c.fraction * V;
+    }
+    return in_cut && far_side >= options_.drop_threshold * support_[static_cast<std::size_t>(i)];
+  }
+
+  const Assembler& asm_;
+  EnrichmentOptions options_;
+  std::vector<ElementCut> cuts_;
+  std::vector<double> phi_, support_;
+  std::vector<int> slot_, nodes_;
+  std::vector<char> excluded_;
+  std::vector<std::vector<int>> node_elements_;
+  double h_ = 0.0;
+  int seen_segments_ = 0;
+  std::pair<Eigen::Vector3d, Eigen::Vector3d> first_segment_;
+};
+
+}  // namespace fulcrum::fem
