@@ -19,6 +19,28 @@
 
 namespace fulcrum::fem {
 
+namespace detail {
+
+/// The nodes of a tetrahedron on the positive side of d (d > 0) and the others, in node order.
+struct SignSplit {
+  std::array<int, 4> pos{};  ///< nodes with d > 0 (first np entries)
+  std::array<int, 4> neg{};  ///< nodes with d ≤ 0 (first nn entries)
+  int np = 0;                ///< count of positive nodes
+  int nn = 0;                ///< count of non-positive nodes
+  /// @param d nodal values
+  explicit SignSplit(const Eigen::Vector4d& d) noexcept {
+    for (int i = 0; i < 4; ++i) {
+      if (d(i) > 0.0) {
+        pos[static_cast<std::size_t>(np++)] = i;
+      } else {
+        neg[static_cast<std::size_t>(nn++)] = i;
+      }
+    }
+  }
+};
+
+}  // namespace detail
+
 /// The fraction of a tetrahedron's volume where the linear interpolant of the nodal values `d` is
 /// positive, in closed form. With k nodes positive: 0 (k = 0), d₀³/∏(d₀ − d_j) (k = 1), the
 /// cancellation-free 2–2 form [a²b² + (c+e)ab(a+b) + ce(a²+ab+b²)] / ((a+c)(a+e)(b+c)(b+e)) with
@@ -27,15 +49,11 @@ namespace fulcrum::fem {
 /// @param d signed distances of the four nodes to the cut plane [m] (any common scale)
 [[nodiscard]] inline double positiveVolumeFraction(const Eigen::Vector4d& d) noexcept {
   if (!d.allFinite()) return 0.0;
+  const detail::SignSplit split(d);
+  const int np = split.np;
   std::array<double, 4> pos{}, neg{};  // positive values; negated non-positive values (≥ 0)
-  int np = 0, nn = 0;
-  for (int i = 0; i < 4; ++i) {
-    if (d(i) > 0.0) {
-      pos[static_cast<std::size_t>(np++)] = d(i);
-    } else {
-      neg[static_cast<std::size_t>(nn++)] = -d(i);
-    }
-  }
+  for (int k = 0; k < split.np; ++k) pos[static_cast<std::size_t>(k)] = d(split.pos[static_cast<std::size_t>(k)]);
+  for (int k = 0; k < split.nn; ++k) neg[static_cast<std::size_t>(k)] = -d(split.neg[static_cast<std::size_t>(k)]);
   const auto corner = [](double a, double b, double c, double e) {  // a > 0 alone against b, c, e ≥ 0
     const double r = a / (a + b) * (a / (a + c)) * (a / (a + e));
     return std::clamp(r, 0.0, 1.0);
@@ -61,15 +79,9 @@ namespace fulcrum::fem {
 /// @param d nodal signed distances
 /// @return volume [m³] ≥ 0
 [[nodiscard]] inline double clippedPositiveVolume(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector4d& d) noexcept {
-  std::array<int, 4> p{}, n{};
-  int np = 0, nn = 0;
-  for (int i = 0; i < 4; ++i) {
-    if (d(i) > 0.0) {
-      p[static_cast<std::size_t>(np++)] = i;
-    } else {
-      n[static_cast<std::size_t>(nn++)] = i;
-    }
-  }
+  const detail::SignSplit split(d);
+  const std::array<int, 4>&p = split.pos, &n = split.neg;
+  const int np = split.np;
   const auto cross = [&](int i, int j) -> Eigen::Vector3d {  // the zero of the interpolant on edge (i, j)
     const double t = d(i) / (d(i) - d(j));
     return x[static_cast<std::size_t>(i)] + t * (x[static_cast<std::size_t>(j)] - x[static_cast<std::size_t>(i)]);
@@ -104,15 +116,9 @@ namespace fulcrum::fem {
 [[nodiscard]] inline std::vector<std::array<Eigen::Vector3d, 4>> clipTetrahedra(const std::array<Eigen::Vector3d, 4>& x,
                                                                              const Eigen::Vector4d& d, bool positive) {
   const Eigen::Vector4d s = positive ? d : Eigen::Vector4d(-d);
-  std::array<int, 4> p{}, n{};
-  int np = 0, nn = 0;
-  for (int i = 0; i < 4; ++i) {
-    if (s(i) > 0.0) {
-      p[static_cast<std::size_t>(np++)] = i;
-    } else {
-      n[static_cast<std::size_t>(nn++)] = i;
-    }
-  }
+  const detail::SignSplit split(s);
+  const std::array<int, 4>&p = split.pos, &n = split.neg;
+  const int np = split.np;
   const auto cross = [&](int i, int j) -> Eigen::Vector3d {
     const double t = s(i) / (s(i) - s(j));
     return x[static_cast<std::size_t>(i)] + t * (x[static_cast<std::size_t>(j)] - x[static_cast<std::size_t>(i)]);

@@ -59,7 +59,7 @@ class XfemBody {
   /// @throws InvalidInput for bad indices, a node both fixed and in contact, a non-positive dt or
   ///         negative damping, or a singular system (not enough constraints)
   XfemBody(const TetMesh& mesh, const std::vector<int>& fixed, const std::vector<int>& contact, BodyOptions options)
-      : mesh_(mesh), options_(options), assembler_(mesh, options.material, options.mass), contact_(contact),
+      : options_(options), assembler_(mesh, options.material, options.mass),
         enrichment_(assembler_, merged(fixed, contact), options.enrichment), solver_(options.max_border, options.keep_z) {
     if (!(options.dt > 0.0) || !std::isfinite(options.dt)) throw InvalidInput("dt", "must be positive");
     if (!(options.rayleigh_alpha >= 0.0) || !(options.rayleigh_beta >= 0.0)) throw InvalidInput("rayleigh", "damping must be non-negative");
@@ -196,9 +196,6 @@ class XfemBody {
       y2a_ = (ua_ - y1a_) / options_.dt;
       acca_ = (y2a_ - va_) / options_.dt;
       va_ = y2a_;
-    }
-    for (int d = 0; d < static_cast<int>(kind_.size()); ++d) {
-      if (kind_[static_cast<std::size_t>(d)] == kFixed) u_(d) = v_(d) = acc_(d) = 0.0;
     }
     computeReaction();
     up_ = u_contact;
@@ -393,13 +390,13 @@ class XfemBody {
     const int pc = static_cast<int>(p_dofs_.size());
     W_.setZero(nf + na, pc);
     for (int k = 0; k < pc; ++k) baseColumnOfContact(k, W_.col(k));
-    Gb_ = W_;
+    const Eigen::MatrixXd G = W_;
     if (pc > 0 && solver_.base().solveInPlace(W_) != core::Status::kOk) throw InvalidInput("body", "contact solve failed");
     K0_.resize(pc, pc);
     for (int a = 0; a < pc; ++a) {
       for (int b = 0; b < pc; ++b) K0_(a, b) = E_.coeff(p_dofs_[static_cast<std::size_t>(a)], p_dofs_[static_cast<std::size_t>(b)]);
     }
-    K0_.noalias() -= Gb_.transpose() * W_;
+    K0_.noalias() -= G.transpose() * W_;
     if (setBorder(allBorderColumns()) != core::Status::kOk) throw InvalidInput("body", "the enriched system is singular");
   }
 
@@ -498,10 +495,8 @@ class XfemBody {
     }
   }
 
-  const TetMesh& mesh_;
   BodyOptions options_;
   Assembler assembler_;
-  std::vector<int> contact_;
   Enrichment enrichment_;
   BorderedSolver<Backend> solver_;
   std::vector<char> kind_;
@@ -513,7 +508,7 @@ class XfemBody {
   Eigen::VectorXd u_, v_, acc_, ua_, va_, acca_;
   Eigen::VectorXd rhs_, rhsA_, y1_, y2_, y1a_, y2a_, xb_, xs_;
   Eigen::VectorXd reaction_, up_;
-  Eigen::MatrixXd W_, Gb_, K0_, Kc_;
+  Eigen::MatrixXd W_, K0_, Kc_;
   int absorbed_nodes_ = 0;
   int refactors_ = 0;
 };
