@@ -103,6 +103,25 @@ TEST(Xfem, Eq22BlocksEqualTwoWeightedCopies) {
   }
 }
 
+TEST(Xfem, ADifferentSurfaceReplacesThePreviousCut) {
+  const TetMesh mesh = makeBox(8, 2, 2, kBar, TetPattern::kSix);
+  Assembler as(mesh, Material{});
+  SparseMatrix K = as.pattern(), M = as.pattern();
+  as.assemble(K, M);
+  Enrichment enr(as, {});
+  (void)enr.update(planarCut(Eigen::Vector3d(0.015, 0.01, 0.01), Eigen::Vector3d::UnitX(), 0.012));
+  const int first = enr.cutElementCount();
+  ASSERT_GT(first, 0);
+  const EnrichmentChange change = enr.update(planarCut(Eigen::Vector3d(0.065, 0.01, 0.01), Eigen::Vector3d::UnitX(), 0.012));
+  EXPECT_TRUE(change.removed);
+  EXPECT_EQ(enr.cutElementCount(), first) << "the same cross-section, cut elsewhere";
+  for (int e = 0; e < mesh.elementCount(); ++e) {
+    if (enr.element(e).kind == CutKind::kCut) {
+      EXPECT_GT(mesh.nodes[mesh.elements[static_cast<std::size_t>(e)][0]].x(), 0.05) << "element " << e << " kept the old cut";
+    }
+  }
+}
+
 TEST(Xfem, StandardBlockIsUntouchedByTheCut) {
   const TetMesh mesh = makeBox(8, 2, 2, kBar, TetPattern::kSix);
   XfemBody<> body(mesh, nodesWhere(mesh, [](const auto& x) { return x.x() < 1e-9; }),

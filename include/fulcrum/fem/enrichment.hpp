@@ -79,7 +79,8 @@ class Enrichment {
   /// longest element edge): nodal signed distances, element kinds and fractions, and the enriched node
   /// set. When `surface` is the previous call's surface with blade segments appended (same first
   /// segment, more segments), only the region swept since the previous last segment is re-evaluated:
-  /// the cost of an update then follows the blade's advance, not the incision's length. Setup-time
+  /// the cost of an update then follows the blade's advance, not the incision's length. Any other
+  /// surface replaces the previous one: elements it does not reach become uncut. Setup-time
   /// (allocates).
   EnrichmentChange update(const CutSurface& surface) {
     const TetMesh& mesh = asm_.mesh();
@@ -108,7 +109,16 @@ class Enrichment {
       const Tet& t = mesh.elements[static_cast<std::size_t>(e)];
       bool all_near = true;
       for (int i : t) all_near = all_near && near[static_cast<std::size_t>(i)] != 0;
-      if (!all_near) continue;
+      if (!all_near) {
+        // Outside the re-evaluated region: kept when the surface only grew; otherwise this surface
+        // does not reach the element, so an earlier (different) surface's cut must not linger.
+        ElementCut& old = cuts_[static_cast<std::size_t>(e)];
+        if (!grown && old.kind != CutKind::kUncut) {
+          old = ElementCut{};
+          for (int i : t) touched[static_cast<std::size_t>(i)] = 1;
+        }
+        continue;
+      }
       std::array<Eigen::Vector3d, 4> x;
       Eigen::Vector4d phi;
       for (int a = 0; a < 4; ++a) {
