@@ -73,7 +73,6 @@ void BM_DynamicStep(benchmark::State& state) {
   BodyOptions o;
   o.rayleigh_alpha = 0.1;
   o.rayleigh_beta = 0.01;
-  o.keep_z = state.range(1) == 1;
   XfemBody<Backend> body(s.mesh, s.fixed, s.contact, o);
   // About 300 enriched dofs on either mesh.
   (void)body.cut(state.range(0) == 0 ? incision(s.size, 0.8, 0.7, 12) : incision(s.size, 0.5, 0.5, 12));
@@ -87,11 +86,13 @@ void BM_DynamicStep(benchmark::State& state) {
   for (auto _ : state) call();
   state.counters["dofs"] = static_cast<double>(3 * s.mesh.nodeCount());
   state.counters["enriched"] = body.enrichment().enrichedDofCount();
+  state.counters["V_fill"] = static_cast<double>(body.solver().borderFactor().nonZeros()) /
+                             static_cast<double>(body.solver().borderFactor().size());  // density of V = L⁻¹·P·C
   fulcrum::bench::reportAllocations(state, call);
 }
-// range(0): mesh (0: 3.6k dofs, 1: 13.6k dofs); range(1): keep Z (1) or re-solve (0).
-BENCHMARK(BM_DynamicStep<CholmodLdlt>)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DynamicStep<EigenLdlt>)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1})->Unit(benchmark::kMillisecond);
+// range(0): mesh (0: 3.6k dofs, 1: 13.6k dofs).
+BENCHMARK(BM_DynamicStep<CholmodLdlt>)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DynamicStep<EigenLdlt>)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // One cut update as the blade advances by a quarter element: incremental Schur update, or the
 // baseline that refactors the enlarged system (range(1) = 1).

@@ -4,9 +4,10 @@
 // energy of the time integrators, and the allocation-free loop.
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <functional>
 #include <limits>
+#include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -325,13 +326,13 @@ double conformingHalfCut(double s, int nx = 16) {
 }
 
 TEST(Xfem, AgreesWithAConformingMeshAndNeedsTheFrontRule) {
-  for (const double s : {0.3, 0.1, 0.03, 0.01}) {
-    const double rx = xfemHalfCut(s, true), rc = conformingHalfCut(s);
+  // A 32×2×2 bar resolves the field around the crack well enough that the two discretisations differ
+  // by the sliver's own effect (16×2×2: up to 0.14·s; 0.17·s there with a 1e-3 drop threshold).
+  for (const double s : {0.3, 0.1, 0.03, 0.01, 0.003}) {
+    const double rx = xfemHalfCut(s, true, 32), rc = conformingHalfCut(s, 32);
     const double err = std::abs(rx / rc - 1.0);
-    RecordProperty(("sliver_" + std::to_string(s)).c_str(), std::to_string(err));
-    // Measured: 0.06–0.17·s on this 16×2×2 bar (0.16–0.22·s on 8×2×2), linear in s as expected;
-    // the 0.1·s is not reached (docs/fem.md).
-    EXPECT_LE(err, 0.2 * s) << "sliver fraction " << s << ": XFEM " << rx << " N, conforming " << rc << " N";
+    RecordProperty(("sliver_" + std::to_string(s)).c_str(), std::to_string(err / s) + "*s");
+    EXPECT_LE(err, 0.1 * s) << "sliver fraction " << s << ": XFEM " << rx << " N, conforming " << rc << " N";
   }
   // Without the front rule the nodes on the front carry the jump into the uncut front elements: a
   // spurious crack opens along their faces and the bar is too soft.
@@ -404,9 +405,13 @@ void compareSolvers() {
   o.rayleigh_alpha = 0.5;
   BodyOptions mono = o;
   mono.refactor_every_cut = true;
-  BodyOptions with_z = o;
-  o.keep_z = false;  // `inc`, `rebuilt` re-solve; `inc_z` keeps Z
-  XfemBody<Backend> inc(mesh, fixed, pulled, o), rebuilt(mesh, fixed, pulled, o), inc_z(mesh, fixed, pulled, with_z);
+  BodyOptions small = o;
+  small.max_border = 24;  // `absorbing` refactors when its border fills: enriched dofs move into the base
+  small.background_refactor = false;
+  BodyOptions bg = o;
+  bg.max_border = 36;  // `background` factors in the background once its border passes 18 dofs
+  XfemBody<Backend> inc(mesh, fixed, pulled, o), rebuilt(mesh, fixed, pulled, o), absorbing(mesh, fixed, pulled, small),
+      background(mesh, fixed, pulled, bg);
   XfemBody<EigenLdlt> monolithic(mesh, fixed, pulled, mono);
   CutSurface s;
   const long solves0 = inc.solver().borderSolves();
@@ -415,7 +420,9 @@ void compareSolvers() {
     s.addBladeSegment(Eigen::Vector3d(0.02 + 0.005 * k, 0.011, 0.008), Eigen::Vector3d(0.02 + 0.005 * k, 0.011, 0.03));
     if (k == 0) continue;
     (void)inc.cut(s);
-    (void)inc_z.cut(s);
+    (void)absorbing.cut(s);
+    (void)background.cut(s);
+    ASSERT_EQ(background.step(Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(pulled.size()))), Status::kOk);  // while it factors
     (void)monolithic.cut(s);
     cut_elements = inc.enrichment().cutElementCount();
   }
@@ -423,6 +430,11 @@ void compareSolvers() {
   ASSERT_GT(inc.enrichment().enrichedDofCount(), 0);
   EXPECT_EQ(inc.enrichment().enrichedDofCount(), rebuilt.enrichment().enrichedDofCount());
   EXPECT_EQ(inc.absorbedNodes(), 0) << "the incremental body kept every enriched dof in the border";
+  EXPECT_GT(absorbing.absorbedNodes(), 0) << "the small border refactored";
+  (void)background.adoptRefactor(true);
+  EXPECT_GT(background.backgroundRefactorCount(), 0) << background.enrichment().enrichedDofCount() << " enriched, " << background.refactorCount() << " refactors, absorbed " << background.absorbedNodes();
+  EXPECT_EQ(background.refactorCount(), 1 + background.backgroundRefactorCount()) << "every refactor after the first ran in the background";
+  EXPECT_FALSE(background.refactorPending());
   ::testing::Test::RecordProperty("border_solves_per_cut_element", std::to_string(double(inc.solver().borderSolves() - solves0) / cut_elements));
   Eigen::VectorXd up = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(pulled.size()));
   for (int step = 0; step < 5; ++step) {
@@ -430,12 +442,15 @@ void compareSolvers() {
     ASSERT_EQ(inc.step(up), Status::kOk);
     ASSERT_EQ(rebuilt.step(up), Status::kOk);
     ASSERT_EQ(monolithic.step(up), Status::kOk);
-    ASSERT_EQ(inc_z.step(up), Status::kOk);
+    ASSERT_EQ(absorbing.step(up), Status::kOk);
+    ASSERT_EQ(background.step(up), Status::kOk);
     const double scale = inc.displacement().norm();
     EXPECT_LE((inc.displacement() - monolithic.displacement()).norm(), 1e-10 * scale);
     EXPECT_LE((inc.enrichedDisplacement() - monolithic.enrichedDisplacement()).norm(), 1e-10 * scale);
     EXPECT_LE((inc.displacement() - rebuilt.displacement()).norm(), 1e-10 * scale);
-    EXPECT_LE((inc_z.displacement() - monolithic.displacement()).norm(), 1e-10 * scale);
+    EXPECT_LE((absorbing.displacement() - monolithic.displacement()).norm(), 1e-10 * scale);
+    EXPECT_LE((absorbing.enrichedDisplacement() - monolithic.enrichedDisplacement()).norm(), 1e-10 * scale);
+    EXPECT_LE((background.enrichedDisplacement() - monolithic.enrichedDisplacement()).norm(), 1e-10 * scale);
     EXPECT_LE((inc.reaction() - monolithic.reaction()).norm(), 1e-10 * inc.reaction().norm());
   }
   EXPECT_LE((inc.contactStiffness() - monolithic.contactStiffness()).norm(), 1e-10 * monolithic.contactStiffness().norm());
@@ -526,6 +541,49 @@ TEST(Xfem, StepAndContactForceAllocateNothing) {
   EXPECT_THROW(XfemBody<>(mesh, {}, {}, staticOptions()), InvalidInput);  // rigid motions left free
   EXPECT_THROW(XfemBody<>(mesh, {0}, {0}, staticOptions()), InvalidInput);
 }
+
+// A cut that frees part of the body (a bar clamped at one end only, cut through) leaves an enlarged
+// system that no constraint holds: `cut` throws and the body is as before — same cut, same solution.
+template <class Backend>
+void failedCutChangesNothing() {
+  const TetMesh mesh = makeBox(8, 2, 2, kBar, TetPattern::kSix);
+  const auto fixed = nodesWhere(mesh, [](const auto& x) { return x.x() < 1e-9; });
+  const auto pressed = nodesWhere(mesh, [](const auto& x) { return std::abs(x.x() - 0.03) < 1e-9 && x.z() > 0.02 - 1e-9; });
+  BodyOptions o = staticOptions();
+  XfemBody<Backend> body(mesh, fixed, pressed, o), twin(mesh, fixed, pressed, o);
+  // A vertical blade at x = 0.051 from z = z0 up, swept across the width.
+  const auto section = [](double z0) {
+    CutSurface c;
+    for (double y : {-0.01, 0.01, 0.03}) c.addBladeSegment(Eigen::Vector3d(0.051, y, z0), Eigen::Vector3d(0.051, y, 0.03));
+    return c;
+  };
+  // A first cut through the top layer that leaves the body connected.
+  const CutSurface partial = section(0.007);
+  ASSERT_FALSE(body.cut(partial).empty());
+  (void)twin.cut(partial);
+  Eigen::VectorXd up = Eigen::VectorXd::Zero(3 * static_cast<Eigen::Index>(pressed.size()));
+  for (Eigen::Index k = 2; k < up.size(); k += 3) up(k) = -1e-4;
+  ASSERT_EQ(body.step(up), Status::kOk);
+  ASSERT_EQ(twin.step(up), Status::kOk);
+  const int cut_before = body.enrichment().cutElementCount(), dofs_before = body.enrichment().enrichedDofCount();
+  const Eigen::VectorXd u_before = body.displacement();
+  // Through the whole section: the part beyond x = 0.051 floats.
+  const CutSurface through = section(-0.01);
+  const std::string message = test::invalidInputMessage([&] { (void)body.cut(through); });
+  EXPECT_NE(message.find("singular"), std::string::npos) << message;
+  EXPECT_EQ(body.enrichment().cutElementCount(), cut_before);
+  EXPECT_EQ(body.enrichment().enrichedDofCount(), dofs_before);
+  EXPECT_EQ(body.displacement(), u_before);
+  // The body still works, and as its twin that never tried.
+  for (Eigen::Index k = 2; k < up.size(); k += 3) up(k) = -2e-4;
+  ASSERT_EQ(body.step(up), Status::kOk);
+  ASSERT_EQ(twin.step(up), Status::kOk);
+  EXPECT_LE((body.displacement() - twin.displacement()).norm(), 1e-10 * twin.displacement().norm());
+  EXPECT_LE((body.reaction() - twin.reaction()).norm(), 1e-10 * twin.reaction().norm());
+  EXPECT_LE((body.contactStiffness() - twin.contactStiffness()).norm(), 1e-10 * twin.contactStiffness().norm());
+}
+TEST(Xfem, FailedCutChangesNothingCholmod) { failedCutChangesNothing<CholmodLdlt>(); }
+TEST(Xfem, FailedCutChangesNothingEigen) { failedCutChangesNothing<EigenLdlt>(); }
 
 }  // namespace
 }  // namespace fulcrum::fem

@@ -1,6 +1,7 @@
 /// @file
 /// `BorderedSolver`: solves [B C; Cᵀ D]·[x; y] = [r; s] with B factored once and the border (the
-/// enriched dofs) handled by a Schur complement S = D − Cᵀ·B⁻¹·C that is updated column by column.
+/// enriched dofs) handled by extending B's LDLᵀ factor and a Schur complement S = D − Cᵀ·B⁻¹·C that
+/// is updated column by column.
 #pragma once
 
 #include <algorithm>
@@ -17,21 +18,21 @@
 namespace fulcrum::fem {
 
 /// The factor-once bordered solver. A cut only appends rows and columns to the system and never
-/// changes the standard block B, so B is factored once. The Schur complement S = D − Cᵀ·B⁻¹·C (dense,
-/// m×m) is updated column by column: a new cut element re-solves only the ≤ 12 columns of its
-/// enriched nodes (Z_j = B⁻¹·C_j, one multi-right-hand-side solve) and rewrites those rows and columns
-/// of S; S is then refactored (Cholesky, m³/3 flops).
+/// changes the standard block B, so B = Pᵀ·L·D·Lᵀ·P is factored once and the border extends that
+/// factor: V = L⁻¹·P·C (n×m, sparse — column j's nonzeros are the elimination-tree reach of C_j) and
+/// the Schur complement S = D_C − Cᵀ·B⁻¹·C = D_C − Vᵀ·D⁻¹·V (dense m×m, Cholesky-factored). A new cut
+/// element forward-solves only the ≤ 12 columns of its enriched nodes (sparse forward solves over
+/// their reach) and rewrites those rows and columns of S.
 ///
-/// A solve then either applies the kept Z (`keep_z`: one sparse solve and a dense n×m product, the
-/// default) or re-solves (two sparse solves, no n×m storage). Measured with ~290 enriched dofs: at
-/// 13.6k dofs keeping Z is 1.4× faster (13.0 vs 18.2 ms), at 3.6k dofs 7 % slower (docs/fem.md).
+/// A solve then costs one sparse solve split in its halves with the border in between:
+/// w = L⁻¹·P·r, y = S⁻¹·(s − Vᵀ·D⁻¹·w), x = Pᵀ·L⁻ᵀ·D⁻¹·(w − V·y) — the same memory traffic as one
+/// solve plus twice nnz(V), against two solves (or one solve and a dense n×m product) without V.
 /// @tparam Backend `CholmodLdlt` or `EigenLdlt`
 template <SparseLdltBackend Backend>
 class BorderedSolver {
  public:
   /// @param max_border capacity of the border (m ≤ max_border)
-  /// @param keep_z keep Z = B⁻¹·C and solve with one sparse solve + a GEMV instead of two sparse solves
-  explicit BorderedSolver(int max_border = 600, bool keep_z = true) : cap_(max_border), keep_z_(keep_z) {}
+  explicit BorderedSolver(int max_border = 600) : cap_(max_border) {}
 
   /// Factors the base block B (n×n, symmetric positive definite; lower triangle read) and clears the
   /// border. Setup-time.
@@ -41,51 +42,92 @@ class BorderedSolver {
     const core::Status s = base_.factorize(B);
     if (s != core::Status::kOk) return s;
     n_ = static_cast<int>(B.rows());
-    Z_.resize(n_, 0);
     t_.setZero(cap_);
-    r0_.setZero(n_);
+    q_.setZero(n_);
     S_.resize(0, 0);
-    C_.resize(n_, 0);
+    V_.resize(n_, 0);
+    columns_.clear();
     return core::Status::kOk;
   }
 
   /// Sets the border C (n×m, sparse) and D (m×m, dense, symmetric). Columns listed in `dirty` (new
-  /// ones, and old ones whose C or D entries changed) are re-solved and their rows and columns of S
-  /// rewritten; every other column must equal the previous call's column of the same index.
+  /// ones, and old ones whose C or D entries changed) are forward-solved and their rows and columns
+  /// of S rewritten; every other column must equal the previous call's column of the same index.
   /// Setup-time (the topology thread).
-  /// @return `kCapacityExceeded` when m > max_border (nothing changed), `kSingular` when the Schur
-  ///         complement is not positive definite, `kNotReady` before `factorBase`
+  /// @return `kCapacityExceeded` when m > max_border, `kSingular` when the Schur complement is not
+  ///         numerically positive definite (a pivot below 1e-11 of its diagonal entry; nothing
+  ///         changed in either case), `kNotReady` before `factorBase`
   core::Status setBorder(const SparseMatrix& C, const Eigen::MatrixXd& D, const std::vector<int>& dirty) {
     if (n_ == 0) return core::Status::kNotReady;
     const int m = static_cast<int>(C.cols());
     if (m > cap_) return core::Status::kCapacityExceeded;
     if (C.rows() != n_ || D.rows() != m || D.cols() != m) return core::Status::kInvalidArgument;
-    Eigen::MatrixXd Zd = Eigen::MatrixXd::Zero(n_, static_cast<Eigen::Index>(dirty.size()));
-    for (std::size_t k = 0; k < dirty.size(); ++k) Zd.col(static_cast<Eigen::Index>(k)) = C.col(dirty[k]);
-    if (!dirty.empty()) {
-      const core::Status s = base_.solveInPlace(Zd);
-      if (s != core::Status::kOk) return s;
-      solves_ += static_cast<long>(dirty.size());
+    for (int i : dirty) {
+      if (i < 0 || i >= m) return core::Status::kInvalidArgument;
     }
-    if (keep_z_ && Z_.cols() < m) Z_.conservativeResize(n_, m);
+    // New columns are built apart and committed only on success (nothing changes on failure).
+    std::vector<Column> fresh(dirty.size());
+    std::vector<int> source(static_cast<std::size_t>(m), -1);  // index into `fresh`, or -1: the kept column
+    Eigen::VectorXd v(n_);
+    for (std::size_t k = 0; k < dirty.size(); ++k) {
+      const int i = dirty[k];
+      v = C.col(i);
+      const core::Status s = base_.forwardInPlace(v);
+      if (s != core::Status::kOk) return s;
+      for (int r = 0; r < n_; ++r) {
+        if (v(r) != 0.0) {
+          fresh[k].rows.push_back(r);
+          fresh[k].values.push_back(v(r));
+        }
+      }
+      source[static_cast<std::size_t>(i)] = static_cast<int>(k);
+    }
+    for (int c = static_cast<int>(columns_.size()); c < m; ++c) {
+      if (source[static_cast<std::size_t>(c)] < 0) return core::Status::kInvalidArgument;  // a new column not listed dirty
+    }
+    const auto column = [&](int c) -> const Column& {
+      const int k = source[static_cast<std::size_t>(c)];
+      return k >= 0 ? fresh[static_cast<std::size_t>(k)] : columns_[static_cast<std::size_t>(c)];
+    };
+    SparseMatrix V(n_, m);
+    if (m > 0) {
+      Eigen::VectorXi sizes(m);
+      for (int c = 0; c < m; ++c) sizes(c) = static_cast<int>(column(c).rows.size());
+      V.reserve(sizes);
+      for (int c = 0; c < m; ++c) {
+        const Column& col = column(c);
+        for (std::size_t k = 0; k < col.rows.size(); ++k) V.insert(col.rows[k], c) = col.values[k];
+      }
+      V.makeCompressed();
+    }
     Eigen::MatrixXd S = Eigen::MatrixXd::Zero(m, m);
     const int keep = std::min<int>(m, static_cast<int>(S_.rows()));
     S.topLeftCorner(keep, keep) = S_.topLeftCorner(keep, keep);
-    for (std::size_t k = 0; k < dirty.size(); ++k) {
-      const int i = dirty[k];
-      Eigen::VectorXd col = D.col(i);
-      col.noalias() -= C.transpose() * Zd.col(static_cast<Eigen::Index>(k));
+    const Eigen::VectorXd& dinv = base_.inversePivots();
+    Eigen::VectorXd q(n_), col(m);
+    for (int i : dirty) {
+      q.noalias() = dinv.cwiseProduct(V.col(i).toDense());
+      col = D.col(i);
+      col.noalias() -= V.transpose() * q;
       S.col(i) = col;
       S.row(i) = col.transpose();
-      if (keep_z_) Z_.col(i) = Zd.col(static_cast<Eigen::Index>(k));
     }
     if (m > 0) {
       Eigen::LLT<Eigen::MatrixXd> llt(S);
       if (llt.info() != Eigen::Success) return core::Status::kSingular;
+      // Numerically definite: each pivot keeps more than 1e-11 of its diagonal entry (a part freed by
+      // the cut leaves pivots of rounding size, ~1e-16, that a plain Cholesky accepts).
+      const auto& L = llt.matrixLLT();
+      for (int i = 0; i < m; ++i) {
+        if (!(L(i, i) * L(i, i) > 1e-11 * S(i, i))) return core::Status::kSingular;
+      }
       schur_ = std::move(llt);
     }
     S_ = std::move(S);
-    C_ = C;
+    V_ = std::move(V);
+    columns_.resize(static_cast<std::size_t>(m));
+    for (std::size_t k = 0; k < dirty.size(); ++k) columns_[static_cast<std::size_t>(dirty[k])] = std::move(fresh[k]);
+    solves_ += static_cast<long>(dirty.size());
     m_ = m;
     return core::Status::kOk;
   }
@@ -95,23 +137,20 @@ class BorderedSolver {
   core::Status solve(Eigen::VectorXd& r, Eigen::VectorXd& s) noexcept {
     if (n_ == 0) return core::Status::kNotReady;
     if (r.size() != n_ || s.size() != m_) return core::Status::kInvalidArgument;
-    if (m_ > 0 && !keep_z_) r0_ = r;
-    core::Status st = base_.solveInPlace(r);  // r ← B⁻¹·r
+    if (m_ == 0) return base_.solveInPlace(r);
+    core::Status st = base_.forwardInPlace(r);  // w = L⁻¹·P·r
     if (st != core::Status::kOk) return st;
-    if (m_ == 0) return core::Status::kOk;
+    const Eigen::VectorXd& dinv = base_.inversePivots();
+    q_ = dinv.cwiseProduct(r);
     auto t = t_.head(m_);
     t = s;
-    t.noalias() -= C_.transpose() * r;  // s − Cᵀ·B⁻¹·r
+    t.noalias() -= V_.transpose() * q_;  // s − Cᵀ·B⁻¹·r
     schur_.matrixL().solveInPlace(t);
     schur_.matrixU().solveInPlace(t);  // y = S⁻¹·(s − Cᵀ·B⁻¹·r)
-    if (keep_z_) {
-      r.noalias() -= Z_.leftCols(m_) * t;  // x = B⁻¹·r − Z·y
-    } else {
-      r0_.noalias() -= C_ * t;  // x = B⁻¹·(r − C·y)
-      r = r0_;
-      st = base_.solveInPlace(r);
-      if (st != core::Status::kOk) return st;
-    }
+    r.noalias() -= V_ * t;              // w − V·y
+    r.array() *= dinv.array();
+    st = base_.backwardInPlace(r);  // x = B⁻¹·(r − C·y)
+    if (st != core::Status::kOk) return st;
     s = t;
     return core::Status::kOk;
   }
@@ -124,20 +163,27 @@ class BorderedSolver {
   [[nodiscard]] int capacity() const noexcept { return cap_; }
   /// The Cholesky factor of the Schur complement.
   [[nodiscard]] const Eigen::LLT<Eigen::MatrixXd>& schur() const noexcept { return schur_; }
+  /// The border's factor rows V = L⁻¹·P·C (n×m, permuted order).
+  [[nodiscard]] const SparseMatrix& borderFactor() const noexcept { return V_; }
   /// The base factorisation.
   [[nodiscard]] Backend& base() noexcept { return base_; }
-  /// Sparse solves spent on border columns since construction.
+  /// Sparse forward solves spent on border columns since construction.
   [[nodiscard]] long borderSolves() const noexcept { return solves_; }
 
  private:
+  struct Column {
+    std::vector<int> rows;
+    std::vector<double> values;
+  };
+
   int cap_;
-  bool keep_z_;
   int n_ = 0, m_ = 0;
   long solves_ = 0;
   Backend base_;
-  SparseMatrix C_;
-  Eigen::MatrixXd Z_, S_;
-  Eigen::VectorXd t_, r0_;
+  SparseMatrix V_;
+  std::vector<Column> columns_;
+  Eigen::MatrixXd S_;
+  Eigen::VectorXd t_, q_;
   Eigen::LLT<Eigen::MatrixXd> schur_;
 };
 

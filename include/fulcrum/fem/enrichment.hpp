@@ -27,8 +27,11 @@ struct EnrichmentOptions {
   bool front_rule = true;
   /// A node is not enriched when the part of its support on the far side of the cut (where its
   /// shifted Heaviside is non-zero) is below this fraction of its support: the enriched dof would be
-  /// nearly singular (κ grows like 1/fraction).
-  double drop_threshold = 1e-3;
+  /// nearly singular (κ grows like 1/fraction). 1e-4 rather than the customary 1e-3: a plane close to
+  /// a cube's face clips the corner tetrahedra of the 6-tetrahedron pattern in pieces ∝ s³, so 1e-3
+  /// already drops nodes at a sliver fraction s = 0.1 and costs accuracy against a conforming mesh
+  /// (0.146·s at s = 0.03), while 1e-4 keeps both that bound (≤ 0.067·s) and the conditioning bound.
+  double drop_threshold = 1e-4;
 };
 
 /// The cut state of one element.
@@ -73,6 +76,30 @@ class Enrichment {
         support_[static_cast<std::size_t>(i)] += std::abs(mesh.volume(e));
       }
     }
+  }
+
+  /// The cut state an `update` changes, kept to undo it (`XfemBody::cut` restores it when the
+  /// enlarged system turns out singular).
+  struct Snapshot {
+    std::vector<ElementCut> cuts;            ///< per element
+    std::vector<double> phi;                 ///< nodal signed distances
+    std::vector<int> slot;                   ///< node → slot
+    std::vector<int> nodes;                  ///< slot → node
+    int seen_segments = 0;                   ///< blade segments of the last surface
+    std::pair<Eigen::Vector3d, Eigen::Vector3d> first_segment;  ///< its first segment
+  };
+  /// A copy of the cut state (O(elements + nodes)).
+  [[nodiscard]] Snapshot snapshot() const {
+    return Snapshot{cuts_, phi_, slot_, nodes_, seen_segments_, first_segment_};
+  }
+  /// Restores a state taken by `snapshot` of this object.
+  void restore(Snapshot state) noexcept {
+    cuts_ = std::move(state.cuts);
+    phi_ = std::move(state.phi);
+    slot_ = std::move(state.slot);
+    nodes_ = std::move(state.nodes);
+    seen_segments_ = state.seen_segments;
+    first_segment_ = state.first_segment;
   }
 
   /// Re-evaluates the cut against `surface` for the elements near it (its bounding box inflated by the

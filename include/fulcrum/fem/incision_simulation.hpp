@@ -145,7 +145,13 @@ class IncisionSimulation {
         (void)body_.cut(surface_);
         ++topology_updates_;
       } catch (const InvalidInput&) {
-        cut_status = core::Status::kSingular;  // the cut left a part floating free; the body is unusable
+        cut_status = core::Status::kSingular;  // the cut would leave a part floating free: not applied
+      } catch (const std::bad_alloc&) {
+        cut_status = core::Status::kCapacityExceeded;
+      }
+    } else {
+      try {
+        (void)body_.adoptRefactor();  // a background factor that finished since the last cut
       } catch (const std::bad_alloc&) {
         cut_status = core::Status::kCapacityExceeded;
       }

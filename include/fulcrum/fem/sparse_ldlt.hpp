@@ -26,6 +26,10 @@ concept SparseLdltBackend = requires(B b, const SparseMatrix& A, Eigen::VectorXd
   { b.factorize(A) } -> std::same_as<core::Status>;  // analyse + factorise a symmetric matrix (lower triangle used)
   { b.solveInPlace(x) } -> std::same_as<core::Status>;  // x ← A⁻¹x, noexcept, no allocation after the first call
   { b.solveInPlace(X) } -> std::same_as<core::Status>;  // each column, setup-time
+  // With A = Pᵀ·L·D·Lᵀ·P: x ← L⁻¹·P·x and x ← Pᵀ·L⁻ᵀ·x (noexcept, no allocation), and D⁻¹.
+  { b.forwardInPlace(x) } -> std::same_as<core::Status>;
+  { b.backwardInPlace(x) } -> std::same_as<core::Status>;
+  { b.inversePivots() } -> std::convertible_to<const Eigen::VectorXd&>;
   { b.rows() } -> std::same_as<int>;
   { B::name() } -> std::convertible_to<const char*>;
 };
@@ -39,6 +43,11 @@ class CholmodLdlt {
     common_.supernodal = CHOLMOD_SIMPLICIAL;
     common_.final_ll = 0;  // keep LDLᵀ
     common_.print = 0;
+    // Try AMD and METIS and keep the ordering with the least fill: on 3D meshes METIS saves 8 % of
+    // L's entries at 3.2k dofs and 27 % at 12.6k (the loop solve is memory-bound: its time follows).
+    common_.nmethods = 2;
+    common_.method[0].ordering = CHOLMOD_AMD;
+    common_.method[1].ordering = CHOLMOD_METIS;
   }
   ~CholmodLdlt() { release(); cholmod_finish(&common_); }
   CholmodLdlt(const CholmodLdlt&) = delete;
@@ -77,89 +86,91 @@ class CholmodLdlt {
       return core::Status::kSingular;
     }
     work_.setZero(n_);
-    // Packed copy of the factor for the loop solve.
+    // Packed copy of the factor for the loop solve, by chains (fundamental supernodes): columns
+    // j … j + w − 1 where each column's pattern is the next one's plus that next row. A chain is a
+    // dense unit-lower triangle (packed by columns) and a dense block of its shared rows R (row-major),
+    // so the solve streams contiguous values with one row index per w of them. On 3D meshes most of
+    // L lives in chains of 32 columns and more (66 % at 3.2k dofs, 77 % at 12.6k).
     const int* Li = static_cast<const int*>(factor_->i);
     const int* Lnz = static_cast<const int*>(factor_->nz);
     const int* P = static_cast<const int*>(factor_->Perm);
-    lp_.assign(static_cast<std::size_t>(n_) + 1, 0);
-    li_.clear();
-    lx_.clear();
-    dinv_.resize(static_cast<std::size_t>(n_));
+    dinv_.resize(n_);
     perm_.assign(P, P + n_);
-    for (int j = 0; j < n_; ++j) {
-      dinv_[static_cast<std::size_t>(j)] = 1.0 / Lx[Lp[j]];
-      for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
-        li_.push_back(Li[p]);
-        lx_.push_back(Lx[p]);
+    chain_.assign(1, 0);
+    row_ptr_.assign(1, 0);
+    value_ptr_.assign(1, 0);
+    rows_.clear();
+    values_.clear();
+    int widest = 1, tallest = 0;
+    for (int j = 0; j < n_;) {
+      int w = 1;
+      while (j + w < n_) {
+        const int a = j + w - 1, b = j + w;
+        const int na = Lnz[a] - 1, nb = Lnz[b] - 1;
+        if (na < 1 || Li[Lp[a] + 1] != b || nb != na - 1) break;
+        bool same = true;
+        for (int k = 0; k < nb && same; ++k) same = Li[Lp[a] + 2 + k] == Li[Lp[b] + 1 + k];
+        if (!same) break;
+        ++w;
       }
-      lp_[static_cast<std::size_t>(j) + 1] = static_cast<int>(li_.size());
-    }
-    // Pair column j with j + 1 when L's pattern allows (column j = {j + 1} ∪ column j + 1, same order);
-    // pairs never overlap.
-    pair_.assign(static_cast<std::size_t>(n_), 0);
-    for (int j = 0; j + 1 < n_; ++j) {
-      const int p0 = lp_[static_cast<std::size_t>(j)], p1 = lp_[static_cast<std::size_t>(j) + 1],
-                e1 = lp_[static_cast<std::size_t>(j) + 2];
-      bool ok = p1 > p0 && li_[static_cast<std::size_t>(p0)] == j + 1 && (p1 - p0 - 1) == (e1 - p1);
-      for (int p = p0 + 1, q = p1; ok && q < e1; ++p, ++q) ok = li_[static_cast<std::size_t>(p)] == li_[static_cast<std::size_t>(q)];
-      if (ok) {
-        pair_[static_cast<std::size_t>(j)] = 1;
-        ++j;  // j + 1 is taken
+      const int last = j + w - 1, r = Lnz[last] - 1;
+      for (int k = 0; k < w; ++k) dinv_(j + k) = 1.0 / Lx[Lp[j + k]];
+      // Triangle: column k's rows j + k + 1 … j + w − 1 are its first w − 1 − k off-diagonal entries.
+      for (int k = 0; k < w; ++k) {
+        for (int q = 0; q < w - 1 - k; ++q) values_.push_back(Lx[Lp[j + k] + 1 + q]);
       }
+      // Block of the shared rows, row-major: entry (i, k) is column j + k's entry at row R[i].
+      for (int i = 0; i < r; ++i) {
+        rows_.push_back(Li[Lp[last] + 1 + i]);
+        for (int k = 0; k < w; ++k) values_.push_back(Lx[Lp[j + k] + (w - k) + i]);
+      }
+      j += w;
+      chain_.push_back(j);
+      row_ptr_.push_back(static_cast<int>(rows_.size()));
+      value_ptr_.push_back(static_cast<long>(values_.size()));
+      widest = std::max(widest, w);
+      tallest = std::max(tallest, r);
     }
+    block_.setZero(tallest);
+    small_.setZero(widest);
     return core::Status::kOk;
   }
 
-  /// x ← A⁻¹·x on CHOLMOD's simplicial factor (x ← P·x, L, D, Lᵀ, x ← Pᵀ·x), allocation-free:
-  /// `cholmod_solve2` mallocs twice per call even with its workspaces kept, so the factor is copied
-  /// once into packed arrays (strictly lower L by columns, D apart) and solved here.
+  /// x ← A⁻¹·x on CHOLMOD's simplicial factor, allocation-free: `cholmod_solve2` mallocs twice per
+  /// call even with its workspaces kept, so the factor is copied once into packed arrays (strictly
+  /// lower L by columns, D apart) and solved here: `forwardInPlace`, D⁻¹, `backwardInPlace`.
   core::Status solveInPlace(Eigen::VectorXd& x) noexcept {
     if (factor_ == nullptr) return core::Status::kNotReady;
     if (x.size() != n_) return core::Status::kInvalidArgument;
-    const int* lp = lp_.data();
-    const int* li = li_.data();
-    const double* lx = lx_.data();
-    double* w = work_.data();
-    for (int k = 0; k < n_; ++k) w[k] = x(perm_[static_cast<std::size_t>(k)]);
-    // Columns come in chains of one or two (pair_[j]: column j + 1 has column j's pattern minus row
-    // j + 1), so a pair updates w once for both columns, as CHOLMOD's own simplicial solve does.
-    for (int j = 0; j < n_;) {  // L·y = w (unit diagonal)
-      if (pair_[static_cast<std::size_t>(j)] != 0) {
-        const int p0 = lp[j], p1 = lp[j + 1], e1 = lp[j + 2];
-        const double y0 = w[j];
-        const double y1 = w[j + 1] - lx[p0] * y0;
-        w[j + 1] = y1;
-        for (int p = p0 + 1, q = p1; q < e1; ++p, ++q) w[li[q]] -= lx[p] * y0 + lx[q] * y1;
-        j += 2;
-      } else {
-        const double wj = w[j];
-        for (int p = lp[j]; p < lp[j + 1]; ++p) w[li[p]] -= lx[p] * wj;
-        j += 1;
-      }
-    }
-    for (int j = 0; j < n_; ++j) w[j] *= dinv_[static_cast<std::size_t>(j)];
-    for (int j = n_ - 1; j >= 0;) {  // Lᵀ·z = D⁻¹·y
-      if (j > 0 && pair_[static_cast<std::size_t>(j - 1)] != 0) {
-        const int p0 = lp[j - 1], p1 = lp[j], e1 = lp[j + 1];
-        double s0 = w[j - 1], s1 = w[j];
-        for (int p = p0 + 1, q = p1; q < e1; ++p, ++q) {
-          const double wi = w[li[q]];
-          s0 -= lx[p] * wi;
-          s1 -= lx[q] * wi;
-        }
-        w[j] = s1;
-        w[j - 1] = s0 - lx[p0] * s1;
-        j -= 2;
-      } else {
-        double wj = w[j];
-        for (int p = lp[j]; p < lp[j + 1]; ++p) wj -= lx[p] * w[li[p]];
-        w[j] = wj;
-        j -= 1;
-      }
-    }
-    for (int k = 0; k < n_; ++k) x(perm_[static_cast<std::size_t>(k)]) = w[k];
+    for (int k = 0; k < n_; ++k) work_(k) = x(perm_[static_cast<std::size_t>(k)]);
+    forward(work_.data());
+    work_.array() *= dinv_.array();
+    backward(work_.data());
+    for (int k = 0; k < n_; ++k) x(perm_[static_cast<std::size_t>(k)]) = work_(k);
     return core::Status::kOk;
   }
+  /// x ← L⁻¹·P·x (A = Pᵀ·L·D·Lᵀ·P): the forward half of a solve; the result is in the permuted
+  /// order. Work is proportional to the reach of x's nonzeros (zero entries are skipped), so a sparse
+  /// right-hand side costs what its elimination-tree paths cost. noexcept, allocation-free.
+  core::Status forwardInPlace(Eigen::VectorXd& x) noexcept {
+    if (factor_ == nullptr) return core::Status::kNotReady;
+    if (x.size() != n_) return core::Status::kInvalidArgument;
+    for (int k = 0; k < n_; ++k) work_(k) = x(perm_[static_cast<std::size_t>(k)]);
+    forward(work_.data());
+    x = work_;
+    return core::Status::kOk;
+  }
+  /// x ← Pᵀ·L⁻ᵀ·x: the backward half (x in the permuted order on entry). noexcept, allocation-free.
+  core::Status backwardInPlace(Eigen::VectorXd& x) noexcept {
+    if (factor_ == nullptr) return core::Status::kNotReady;
+    if (x.size() != n_) return core::Status::kInvalidArgument;
+    work_ = x;
+    backward(work_.data());
+    for (int k = 0; k < n_; ++k) x(perm_[static_cast<std::size_t>(k)]) = work_(k);
+    return core::Status::kOk;
+  }
+  /// D⁻¹ of A = Pᵀ·L·D·Lᵀ·P (n, permuted order; empty before `factorize`).
+  [[nodiscard]] const Eigen::VectorXd& inversePivots() const noexcept { return dinv_; }
   /// X ← A⁻¹·X, all columns in one call (setup-time).
   core::Status solveInPlace(Eigen::MatrixXd& X) { return solve(X.data(), static_cast<int>(X.cols()), xk_); }
 
@@ -172,6 +183,68 @@ class CholmodLdlt {
     cholmod_dense* Y = nullptr;
     cholmod_dense* E = nullptr;
   };
+
+  using RowBlock = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+
+  // L·y = w in place (unit diagonal), chain by chain; a chain whose entries of w are all zero is
+  // skipped (a sparse right-hand side costs its reach).
+  void forward(double* w) noexcept {
+    const int chains = static_cast<int>(chain_.size()) - 1;
+    for (int s = 0; s < chains; ++s) {
+      const int j = chain_[static_cast<std::size_t>(s)], cw = chain_[static_cast<std::size_t>(s) + 1] - j;
+      const double* t = values_.data() + value_ptr_[static_cast<std::size_t>(s)];
+      bool zero = true;
+      for (int k = 0; k < cw; ++k) {  // triangle, by columns
+        const double yk = w[j + k];
+        zero = zero && yk == 0.0;
+        if (yk != 0.0) {
+          for (int q = 0; q < cw - 1 - k; ++q) w[j + k + 1 + q] -= t[q] * yk;
+        }
+        t += cw - 1 - k;
+      }
+      const int r0 = row_ptr_[static_cast<std::size_t>(s)], r = row_ptr_[static_cast<std::size_t>(s) + 1] - r0;
+      if (zero || r == 0) continue;
+      const int* rows = rows_.data() + r0;
+      if (cw == 1) {
+        const double y = w[j];
+        for (int i = 0; i < r; ++i) w[rows[i]] -= t[i] * y;
+        continue;
+      }
+      auto b = block_.head(r);
+      b.noalias() = RowBlock(t, r, cw) * Eigen::Map<const Eigen::VectorXd>(w + j, cw);
+      for (int i = 0; i < r; ++i) w[rows[i]] -= b(i);
+    }
+  }
+  // Lᵀ·z = w in place, chains in reverse.
+  void backward(double* w) noexcept {
+    for (int s = static_cast<int>(chain_.size()) - 2; s >= 0; --s) {
+      const int j = chain_[static_cast<std::size_t>(s)], cw = chain_[static_cast<std::size_t>(s) + 1] - j;
+      const int r0 = row_ptr_[static_cast<std::size_t>(s)], r = row_ptr_[static_cast<std::size_t>(s) + 1] - r0;
+      const int* rows = rows_.data() + r0;
+      const double* tri = values_.data() + value_ptr_[static_cast<std::size_t>(s)];
+      const double* blk = tri + static_cast<std::ptrdiff_t>(cw) * (cw - 1) / 2;
+      if (r > 0) {
+        if (cw == 1) {
+          double acc = 0.0;
+          for (int i = 0; i < r; ++i) acc += blk[i] * w[rows[i]];
+          w[j] -= acc;
+        } else {
+          auto g = block_.head(r);
+          for (int i = 0; i < r; ++i) g(i) = w[rows[i]];
+          auto y = small_.head(cw);
+          y.noalias() = RowBlock(blk, r, cw).transpose() * g;
+          for (int k = 0; k < cw; ++k) w[j + k] -= y(k);
+        }
+      }
+      // Triangle transposed: column k's entries meet rows k + 1 … cw − 1 (already solved).
+      for (int k = cw - 2; k >= 0; --k) {
+        const double* t = tri + (static_cast<std::ptrdiff_t>(k) * (2 * cw - k - 1)) / 2;
+        double acc = 0.0;
+        for (int q = 0; q < cw - 1 - k; ++q) acc += t[q] * w[j + k + 1 + q];
+        w[j + k] -= acc;
+      }
+    }
+  }
 
   static cholmod_sparse view(const SparseMatrix& A) noexcept {
     cholmod_sparse S{};
@@ -213,6 +286,7 @@ class CholmodLdlt {
       cholmod_free_dense(&w->E, &common_);
     }
     if (factor_ != nullptr) cholmod_free_factor(&factor_, &common_);
+    dinv_.resize(0);
     n_ = 0;
   }
 
@@ -220,9 +294,13 @@ class CholmodLdlt {
   cholmod_factor* factor_ = nullptr;
   Work xk_;
   Eigen::VectorXd work_;
-  std::vector<int> lp_, li_, perm_;
-  std::vector<char> pair_;
-  std::vector<double> lx_, dinv_;
+  std::vector<int> perm_;
+  std::vector<int> chain_;       // chain s: columns chain_[s] … chain_[s + 1] − 1
+  std::vector<int> row_ptr_;     // its shared rows: rows_[row_ptr_[s] …]
+  std::vector<long> value_ptr_;  // its triangle then its row-major block: values_[value_ptr_[s] …]
+  std::vector<int> rows_;
+  std::vector<double> values_;
+  Eigen::VectorXd dinv_, block_, small_;
   int n_ = 0;
 };
 
@@ -239,8 +317,9 @@ class EigenLdlt {
     if (A.rows() != A.cols() || A.rows() == 0) return core::Status::kInvalidArgument;
     ldlt_.compute(A);
     if (ldlt_.info() != Eigen::Success) return core::Status::kSingular;
-    d_ = ldlt_.vectorD();  // vectorD() returns a copy: keep one
-    if (!(d_.minCoeff() > 1e-13 * d_.maxCoeff())) return core::Status::kSingular;
+    const Eigen::VectorXd d = ldlt_.vectorD();  // vectorD() returns a copy
+    if (!(d.minCoeff() > 1e-13 * d.maxCoeff())) return core::Status::kSingular;
+    dinv_ = d.cwiseInverse();
     n_ = static_cast<int>(A.rows());
     work_.resize(n_);
     return core::Status::kOk;
@@ -252,11 +331,31 @@ class EigenLdlt {
     const auto& P = ldlt_.permutationP().indices();
     for (int i = 0; i < n_; ++i) work_(P(i)) = x(i);  // work = P·x
     ldlt_.matrixL().solveInPlace(work_);
-    work_.array() /= d_.array();
+    work_.array() *= dinv_.array();
     ldlt_.matrixU().solveInPlace(work_);
     for (int i = 0; i < n_; ++i) x(i) = work_(P(i));  // x = Pᵀ·work
     return core::Status::kOk;
   }
+  /// x ← L⁻¹·P·x (A = Pᵀ·L·D·Lᵀ·P), the result in the permuted order; allocation-free.
+  core::Status forwardInPlace(Eigen::VectorXd& x) noexcept {
+    if (n_ == 0 || x.size() != n_) return core::Status::kNotReady;
+    const auto& P = ldlt_.permutationP().indices();
+    for (int i = 0; i < n_; ++i) work_(P(i)) = x(i);
+    ldlt_.matrixL().solveInPlace(work_);
+    x = work_;
+    return core::Status::kOk;
+  }
+  /// x ← Pᵀ·L⁻ᵀ·x (x in the permuted order on entry); allocation-free.
+  core::Status backwardInPlace(Eigen::VectorXd& x) noexcept {
+    if (n_ == 0 || x.size() != n_) return core::Status::kNotReady;
+    const auto& P = ldlt_.permutationP().indices();
+    work_ = x;
+    ldlt_.matrixU().solveInPlace(work_);
+    for (int i = 0; i < n_; ++i) x(i) = work_(P(i));
+    return core::Status::kOk;
+  }
+  /// D⁻¹ (n, permuted order).
+  [[nodiscard]] const Eigen::VectorXd& inversePivots() const noexcept { return dinv_; }
   /// X ← A⁻¹·X column by column (setup-time).
   core::Status solveInPlace(Eigen::MatrixXd& X) {
     if (n_ == 0 || X.rows() != n_) return core::Status::kNotReady;
@@ -275,7 +374,7 @@ class EigenLdlt {
 
  private:
   Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
-  Eigen::VectorXd work_, column_, d_;
+  Eigen::VectorXd work_, column_, dinv_;
   int n_ = 0;
 };
 

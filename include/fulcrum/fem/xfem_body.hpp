@@ -6,8 +6,12 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <future>
+#include <memory>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -41,14 +45,19 @@ struct BodyOptions {
   double dt = 1.0 / 60.0;                       ///< step [s] (the deformation rate, 30–60 Hz)
   EnrichmentOptions enrichment;                 ///< front rule, drop threshold
   int max_border = 600;                         ///< enriched dofs kept in the Schur border before a refactor
-  bool keep_z = true;                           ///< solver: keep Z = B⁻¹C (one solve + GEMV per step) instead of two solves
+  /// When the border passes `background_at`·max_border, factor the enlarged system (all enriched dofs
+  /// absorbed) on a background thread while steps and cuts go on with the current factor; the new
+  /// factor is installed by the next `cut` or `adoptRefactor` after it is done.
+  bool background_refactor = true;
+  double background_at = 0.5;                   ///< fraction of max_border that starts a background refactor
   bool refactor_every_cut = false;              ///< the conventional baseline: refactor the enlarged system at every cut
 };
 
 /// A linear elastic body that can be cut. Nodes in `fixed` are clamped (u = 0); nodes in `contact`
 /// follow a prescribed displacement (the tool) and report their reaction. Construction assembles,
 /// factors and allocates; `step` and `contactForce` are loop code (noexcept, allocation-free); `cut`
-/// is the topology event (setup-time, allocates).
+/// is the topology event (setup-time, allocates). One thread drives a body; a background refactor
+/// runs on its own thread with its own solver and touches nothing the body's thread uses.
 template <SparseLdltBackend Backend = CholmodLdlt>
 class XfemBody {
  public:
@@ -60,9 +69,11 @@ class XfemBody {
   ///         negative damping, or a singular system (not enough constraints)
   XfemBody(const TetMesh& mesh, const std::vector<int>& fixed, const std::vector<int>& contact, BodyOptions options)
       : options_(options), assembler_(mesh, options.material, options.mass),
-        enrichment_(assembler_, merged(fixed, contact), options.enrichment), solver_(options.max_border, options.keep_z) {
+        enrichment_(assembler_, merged(fixed, contact), options.enrichment), solver_(std::make_unique<BorderedSolver<Backend>>(options.max_border)) {
     if (!(options.dt > 0.0) || !std::isfinite(options.dt)) throw InvalidInput("dt", "must be positive");
     if (!(options.rayleigh_alpha >= 0.0) || !(options.rayleigh_beta >= 0.0)) throw InvalidInput("rayleigh", "damping must be non-negative");
+    if (options.max_border < 0) throw InvalidInput("max_border", "must be non-negative");
+    if (!(options.background_at > 0.0 && options.background_at <= 1.0)) throw InvalidInput("background_at", "must be in (0, 1]");
     const int n = mesh.nodeCount();
     kind_.assign(static_cast<std::size_t>(3 * n), kFree);
     for (int i : fixed) {
@@ -105,31 +116,31 @@ class XfemBody {
   /// Applies the cut `surface` (the blade's sweep so far): re-classifies the elements near it,
   /// updates the enriched dofs (their values start at zero), and updates the solver — incrementally
   /// (the new or changed enriched columns only) unless slots were renumbered, an absorbed dof changed,
-  /// the border is full, or `refactor_every_cut` is set: then the enlarged system is refactored.
+  /// the border is full, or `refactor_every_cut` is set: then the enlarged system is refactored here.
+  /// A full border first waits for a running background refactor (`background_refactor`), which
+  /// covers the change; a border past `background_at`·max_border starts one.
   /// @return what changed
   /// @throws InvalidInput when the enlarged system is singular (the cut separated a part that no
-  ///         constraint holds); the enrichment is then already updated and the body must be discarded
+  ///         constraint holds); the body is then as before the call (cut state, solution, solver)
   EnrichmentChange cut(const CutSurface& surface) {
+    (void)adoptRefactor();  // install a finished background factor first
+    Enrichment::Snapshot before = enrichment_.snapshot();
     EnrichmentChange change = enrichment_.update(surface);
     if (change.empty()) return change;
-    const int m_old = static_cast<int>(ua_.size());
-    rebuildEnriched();
-    // Enriched state vectors grow; new dofs start at rest (or are reset when renumbered).
-    const int m = enrichment_.enrichedDofCount();
-    resizeEnrichedState(change.removed ? 0 : m_old, m);
-    bool refactor_needed = change.removed || options_.refactor_every_cut;
-    for (int node : change.changed) refactor_needed = refactor_needed || enrichment_.slot(node) < absorbed_nodes_;
-    if (!refactor_needed) {
-      std::vector<int> dirty;
-      for (const auto* list : {&change.added, &change.changed}) {
-        for (int node : *list) {
-          for (int k = 0; k < 3; ++k) dirty.push_back(3 * (enrichment_.slot(node) - absorbed_nodes_) + k);
-        }
-      }
-      std::sort(dirty.begin(), dirty.end());
-      if (setBorder(dirty) != core::Status::kOk) refactor_needed = true;
+    const Eigen::VectorXd ua0 = ua_, va0 = va_, acca0 = acca_;
+    try {
+      applyChange(change);
+    } catch (const InvalidInput&) {
+      pending_.reset();
+      enrichment_.restore(std::move(before));
+      rebuildEnriched();
+      ua_ = ua0;
+      va_ = va0;
+      acca_ = acca0;
+      for (Eigen::VectorXd* x : {&rhsA_, &y1a_, &y2a_}) x->setZero(ua_.size());
+      refactor();  // the previous system was definite: it factors again (its enriched dofs absorbed)
+      throw;
     }
-    if (refactor_needed) refactor();
     return change;
   }
 
@@ -172,7 +183,7 @@ class XfemBody {
     for (int i = 0; i < nf; ++i) xb_(i) = rhs_(free_dofs_[static_cast<std::size_t>(i)]);
     for (int i = 0; i < na; ++i) xb_(nf + i) = rhsA_(i);
     for (int i = na; i < m; ++i) xs_(i - na) = rhsA_(i);
-    const core::Status s = solver_.solve(xb_, xs_);
+    const core::Status s = solver_->solve(xb_, xs_);
     if (s != core::Status::kOk) return s;
     // New displacement.
     y1_ = u_;  // previous u (standard)
@@ -295,7 +306,42 @@ class XfemBody {
   /// The assembler (element matrices, pattern).
   [[nodiscard]] const Assembler& assembler() const noexcept { return assembler_; }
   /// The bordered solver.
-  [[nodiscard]] const BorderedSolver<Backend>& solver() const noexcept { return solver_; }
+  [[nodiscard]] const BorderedSolver<Backend>& solver() const noexcept { return *solver_; }
+  /// Installs a finished background refactor (a no-op when none is pending or it is still running,
+  /// unless `wait`). Setup-time: the deformation thread calls it between steps.
+  /// @param wait block until a pending refactor is done
+  /// @return true when a new factor was installed
+  bool adoptRefactor(bool wait = false) {
+    if (!pending_) return false;
+    if (!wait && pending_->done.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+    std::unique_ptr<Pending> p = std::move(pending_);
+    if (p->done.get() != core::Status::kOk || p->stale) return false;
+    // Install: the new base absorbs p->absorbed enriched nodes; nodes enriched since become its border.
+    std::swap(solver_, p->solver);
+    const int absorbed = absorbed_nodes_;
+    Eigen::MatrixXd W = std::move(W_), K0 = std::move(K0_), Kc = Kc_;
+    absorbed_nodes_ = p->absorbed;
+    W_ = std::move(p->W);
+    contactStiffnessOfBase(p->G);
+    xb_.setZero(static_cast<Eigen::Index>(free_dofs_.size()) + 3 * absorbed_nodes_);
+    if (setBorder(allBorderColumns()) != core::Status::kOk) {  // keep the old factor
+      std::swap(solver_, p->solver);
+      absorbed_nodes_ = absorbed;
+      W_ = std::move(W);
+      K0_ = std::move(K0);
+      Kc_ = std::move(Kc);
+      xb_.setZero(static_cast<Eigen::Index>(free_dofs_.size()) + 3 * absorbed_nodes_);
+      xs_.setZero(enrichment_.enrichedDofCount() - 3 * absorbed_nodes_);
+      return false;
+    }
+    ++refactors_;
+    ++background_refactors_;
+    return true;
+  }
+  /// True while a background refactor runs or waits to be installed.
+  [[nodiscard]] bool refactorPending() const noexcept { return pending_ != nullptr; }
+  /// Background refactorisations installed since construction.
+  [[nodiscard]] int backgroundRefactorCount() const noexcept { return background_refactors_; }
   /// Enriched nodes absorbed into the factored base by the last refactor.
   [[nodiscard]] int absorbedNodes() const noexcept { return absorbed_nodes_; }
   /// Refactorisations since construction (the first included).
@@ -350,6 +396,49 @@ class XfemBody {
     MAAs_ = MAA_.sparseView();
   }
 
+  // The solver side of `cut`: enriched blocks, state sizes, and the incremental border update or a
+  // refactor. Throws InvalidInput when the enlarged system is singular.
+  void applyChange(const EnrichmentChange& change) {
+    const int m_old = static_cast<int>(ua_.size());
+    rebuildEnriched();
+    // Enriched state vectors grow; new dofs start at rest (or are reset when renumbered).
+    const int m = enrichment_.enrichedDofCount();
+    resizeEnrichedState(change.removed ? 0 : m_old, m);
+    if (pending_) {  // a background factor that absorbed a node whose rows changed is out of date
+      bool stale = change.removed;
+      for (int node : change.changed) stale = stale || enrichment_.slot(node) < pending_->absorbed;
+      pending_->stale = pending_->stale || stale;
+    }
+    bool refactor_needed = change.removed || options_.refactor_every_cut;
+    for (int node : change.changed) refactor_needed = refactor_needed || enrichment_.slot(node) < absorbed_nodes_;
+    if (!refactor_needed) {
+      std::vector<int> dirty;
+      for (const auto* list : {&change.added, &change.changed}) {
+        for (int node : *list) {
+          for (int k = 0; k < 3; ++k) dirty.push_back(3 * (enrichment_.slot(node) - absorbed_nodes_) + k);
+        }
+      }
+      std::sort(dirty.begin(), dirty.end());
+      const core::Status s = setBorder(dirty);
+      // A full border waits for the background factor when one is running (it covers this change).
+      if (s == core::Status::kCapacityExceeded && pending_ && !pending_->stale) {
+        refactor_needed = !adoptRefactor(true);
+      } else {
+        refactor_needed = s != core::Status::kOk;
+      }
+    }
+    if (refactor_needed) {
+      pending_.reset();  // waits for a running background factor, then drops it
+      refactor();
+      return;
+    }
+    if (pending_ && pending_->stale) pending_.reset();
+    if (options_.background_refactor && !pending_ && !options_.refactor_every_cut &&
+        3 * (enrichment_.enrichedNodeCount() - absorbed_nodes_) > options_.background_at * options_.max_border) {
+      startBackgroundRefactor();
+    }
+  }
+
   void resizeEnrichedState(int keep, int m) {
     for (Eigen::VectorXd* x : {&ua_, &va_, &acca_}) {
       Eigen::VectorXd y = Eigen::VectorXd::Zero(m);
@@ -359,10 +448,17 @@ class XfemBody {
     for (Eigen::VectorXd* x : {&rhsA_, &y1a_, &y2a_}) x->setZero(m);
   }
 
-  // Base = free standard dofs + absorbed enriched dofs; border = the rest.
-  void refactor() {
-    absorbed_nodes_ = enrichment_.enrichedNodeCount();
-    const int nf = static_cast<int>(free_dofs_.size()), na = 3 * absorbed_nodes_;
+  // The base system absorbing every enriched node so far: B (lower triangle) and the contact
+  // coupling G (one column per contact dof).
+  struct BaseSystem {
+    SparseMatrix B;
+    Eigen::MatrixXd G;
+    int absorbed = 0;
+  };
+  [[nodiscard]] BaseSystem baseSystem() const {
+    BaseSystem sys;
+    sys.absorbed = enrichment_.enrichedNodeCount();
+    const int nf = static_cast<int>(free_dofs_.size()), na = 3 * sys.absorbed;
     std::vector<Eigen::Triplet<double>> trip;
     for (int c = 0; c < nf; ++c) {
       for (SparseMatrix::InnerIterator it(E_, free_dofs_[static_cast<std::size_t>(c)]); it; ++it) {
@@ -379,44 +475,74 @@ class XfemBody {
         if (EAA_(r, c) != 0.0) trip.emplace_back(nf + r, nf + c, EAA_(r, c));
       }
     }
-    SparseMatrix B(nf + na, nf + na);
-    B.setFromTriplets(trip.begin(), trip.end());
-    if (solver_.factorBase(B) != core::Status::kOk) {
-      throw InvalidInput("body", "the effective system is singular: constrain enough nodes to remove rigid motions");
-    }
-    ++refactors_;
-    xb_.setZero(nf + na);
-    // Contact coupling of the base: W = B⁻¹·G_base, K0* = E_PP − G_baseᵀ·W.
+    sys.B.resize(nf + na, nf + na);
+    sys.B.setFromTriplets(trip.begin(), trip.end());
     const int pc = static_cast<int>(p_dofs_.size());
-    W_.setZero(nf + na, pc);
-    for (int k = 0; k < pc; ++k) baseColumnOfContact(k, W_.col(k));
-    const Eigen::MatrixXd G = W_;
-    if (pc > 0 && solver_.base().solveInPlace(W_) != core::Status::kOk) throw InvalidInput("body", "contact solve failed");
+    sys.G.setZero(nf + na, pc);
+    for (int k = 0; k < pc; ++k) {
+      const int p = p_dofs_[static_cast<std::size_t>(k)];
+      for (SparseMatrix::InnerIterator it(E_, p); it; ++it) {
+        const int r = free_index_[static_cast<std::size_t>(it.row())];
+        if (r >= 0) sys.G(r, k) = it.value();
+      }
+      for (SparseMatrix::InnerIterator it(EAU_, p); it; ++it) {
+        if (it.row() < na) sys.G(nf + static_cast<int>(it.row()), k) = it.value();
+      }
+    }
+    return sys;
+  }
+
+  // Factors B into `solver` and sets W ← B⁻¹·W (W = G on entry). Touches nothing else: it runs on the
+  // background thread too.
+  static core::Status factorSystem(BorderedSolver<Backend>& solver, const SparseMatrix& B, Eigen::MatrixXd& W) {
+    const core::Status s = solver.factorBase(B);
+    if (s != core::Status::kOk || W.cols() == 0) return s;
+    return solver.base().solveInPlace(W);
+  }
+
+  // K0* = E_PP − Gᵀ·W for the base of `absorbed_nodes_` (W_ set).
+  void contactStiffnessOfBase(const Eigen::MatrixXd& G) {
+    const int pc = static_cast<int>(p_dofs_.size());
     K0_.resize(pc, pc);
     for (int a = 0; a < pc; ++a) {
       for (int b = 0; b < pc; ++b) K0_(a, b) = E_.coeff(p_dofs_[static_cast<std::size_t>(a)], p_dofs_[static_cast<std::size_t>(b)]);
     }
     K0_.noalias() -= G.transpose() * W_;
+  }
+
+  // Base = free standard dofs + absorbed enriched dofs (all of them, now); border = empty.
+  void refactor() {
+    BaseSystem sys = baseSystem();
+    Eigen::MatrixXd W = sys.G;
+    if (factorSystem(*solver_, sys.B, W) != core::Status::kOk) {
+      throw InvalidInput("body", "the effective system is singular: constrain enough nodes to remove rigid motions");
+    }
+    ++refactors_;
+    absorbed_nodes_ = sys.absorbed;
+    W_ = std::move(W);
+    contactStiffnessOfBase(sys.G);
+    xb_.setZero(static_cast<Eigen::Index>(free_dofs_.size()) + 3 * absorbed_nodes_);
     if (setBorder(allBorderColumns()) != core::Status::kOk) throw InvalidInput("body", "the enriched system is singular");
+  }
+
+  // Starts factoring the enlarged system (every enriched node absorbed) on a background thread.
+  void startBackgroundRefactor() {
+    auto p = std::make_unique<Pending>();
+    p->solver = std::make_unique<BorderedSolver<Backend>>(options_.max_border);
+    BaseSystem sys = baseSystem();
+    p->absorbed = sys.absorbed;
+    p->W = sys.G;
+    p->G = std::move(sys.G);
+    BorderedSolver<Backend>* solver = p->solver.get();
+    Eigen::MatrixXd* W = &p->W;
+    p->done = std::async(std::launch::async, [solver, W, B = std::move(sys.B)] { return factorSystem(*solver, B, *W); });
+    pending_ = std::move(p);
   }
 
   [[nodiscard]] std::vector<int> allBorderColumns() const {
     std::vector<int> all(static_cast<std::size_t>(3 * (enrichment_.enrichedNodeCount() - absorbed_nodes_)));
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
     return all;
-  }
-
-  // Column k of G (the coupling of contact dof k to the base unknowns).
-  template <class Col>
-  void baseColumnOfContact(int k, Col&& col) const {
-    const int p = p_dofs_[static_cast<std::size_t>(k)], nf = static_cast<int>(free_dofs_.size());
-    for (SparseMatrix::InnerIterator it(E_, p); it; ++it) {
-      const int r = free_index_[static_cast<std::size_t>(it.row())];
-      if (r >= 0) col(r) = it.value();
-    }
-    for (SparseMatrix::InnerIterator it(EAU_, p); it; ++it) {
-      if (it.row() < 3 * absorbed_nodes_) col(nf + static_cast<int>(it.row())) = it.value();
-    }
   }
 
   core::Status setBorder(const std::vector<int>& dirty) {
@@ -435,7 +561,7 @@ class XfemBody {
     SparseMatrix C(nf + na, mb);
     C.setFromTriplets(trip.begin(), trip.end());
     const Eigen::MatrixXd D = EAA_.bottomRightCorner(mb, mb);
-    const core::Status s = solver_.setBorder(C, D, dirty);
+    const core::Status s = solver_->setBorder(C, D, dirty);
     if (s != core::Status::kOk) return s;
     xs_.setZero(mb);
     // Condensed contact stiffness with the border's low-rank correction:
@@ -450,7 +576,7 @@ class XfemBody {
         }
       }
       Q.noalias() -= C.transpose() * W_;
-      const Eigen::MatrixXd SQ = solver_.schur().solve(Q);
+      const Eigen::MatrixXd SQ = solver_->schur().solve(Q);
       Kc_.noalias() -= Q.transpose() * SQ;
     }
     Kc_ = 0.5 * (Kc_ + Kc_.transpose()).eval();
@@ -498,7 +624,7 @@ class XfemBody {
   BodyOptions options_;
   Assembler assembler_;
   Enrichment enrichment_;
-  BorderedSolver<Backend> solver_;
+  std::unique_ptr<BorderedSolver<Backend>> solver_;
   std::vector<char> kind_;
   std::vector<int> free_index_, free_dofs_, p_dofs_;
   SparseMatrix K_, M_, E_;
@@ -511,6 +637,22 @@ class XfemBody {
   Eigen::MatrixXd W_, K0_, Kc_;
   int absorbed_nodes_ = 0;
   int refactors_ = 0;
+  int background_refactors_ = 0;
+  // A background refactor: its solver, the base it absorbs, B⁻¹·G, and the job (joined on reset).
+  struct Pending {
+    std::unique_ptr<BorderedSolver<Backend>> solver;
+    int absorbed = 0;
+    Eigen::MatrixXd G, W;
+    std::future<core::Status> done;
+    bool stale = false;  // an absorbed node's rows changed (or slots were renumbered) since it started
+    Pending() = default;
+    Pending(const Pending&) = delete;
+    Pending& operator=(const Pending&) = delete;
+    ~Pending() {
+      if (done.valid()) done.wait();
+    }
+  };
+  std::unique_ptr<Pending> pending_;
 };
 
 }  // namespace fulcrum::fem
