@@ -17,6 +17,7 @@ add_subdirectory(trajectory)
 add_subdirectory(task)
 add_subdirectory(vision)
 add_subdirectory(fem)
+add_subdirectory(haptics)
 
 # ---- header self-containment: one generated TU per public header, including only that header ----
 file(GLOB_RECURSE fulcrum_public_headers RELATIVE "${PROJECT_SOURCE_DIR}/include"

@@ -4,6 +4,7 @@
 
 #include "fulcrum/core.hpp"
 #include "fulcrum/fem.hpp"
+#include "fulcrum/haptics.hpp"
 #include "fulcrum/kinematics.hpp"
 #include "fulcrum/task.hpp"
 #include "fulcrum/trajectory.hpp"

@@ -1,0 +1,2 @@
+fulcrum_add_test_module(haptics
+  test_incision_force.cpp)
