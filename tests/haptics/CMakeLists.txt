@@ -1,2 +1,3 @@
 fulcrum_add_test_module(haptics
+  test_delay_channel.cpp
   test_incision_force.cpp)
