@@ -37,3 +37,4 @@ else()
 endif()
 
 fulcrum_add_benchmark(fulcrum_bench_fem fem fem/bench_fem.cpp)
+fulcrum_add_benchmark(fulcrum_bench_haptics haptics haptics/bench_haptics.cpp)

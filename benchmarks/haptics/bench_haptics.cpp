@@ -1,0 +1,93 @@
+// haptics: the 1 kHz calls — eq. (23), one RLS update, one compensator cycle (command + measurement
+// with its history search) and one delay-channel send/receive.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "bench_support.hpp"
+#include "fulcrum/haptics.hpp"
+
+namespace {
+
+using namespace fulcrum::haptics;  // NOLINT(google-build-using-namespace): benchmark TU only
+
+void BM_IncisionForce(benchmark::State& state) {
+  const IncisionForceModel<double> model({150.0, 4000.0, 0.5}, 0.01);
+  double r = 0.02, f = 0.0;
+  auto call = [&] {
+    r += 1e-9;
+    benchmark::DoNotOptimize(model.force(r, 0.005, f));
+    benchmark::DoNotOptimize(f);
+  };
+  for (auto _ : state) call();
+  fulcrum::bench::reportAllocations(state, call);
+}
+BENCHMARK(BM_IncisionForce);
+
+void BM_RlsUpdate(benchmark::State& state) {
+  RecursiveIncisionIdentifier<double> rls({100.0, 1000.0, 0.0}, 0.01);
+  double r = 0.011;
+  auto call = [&] {
+    r += 1e-6;
+    benchmark::DoNotOptimize(rls.update(r, 0.005, 150.0 * (r - 0.01) + 0.5));
+  };
+  for (auto _ : state) call();
+  fulcrum::bench::reportAllocations(state, call);
+}
+BENCHMARK(BM_RlsUpdate);
+
+struct Wall {
+  using Command = Eigen::Vector3d;
+  using Force = Eigen::Vector3d;
+  fulcrum::core::Status predict(const Command& x, Force& f) const noexcept {
+    f = Force(0.0, 0.0, 1000.0 * std::max(0.0, -x.z()));
+    return fulcrum::core::Status::kOk;
+  }
+};
+
+// One cycle with a 300 ms round trip: the measurement answers the command 300 cycles back.
+void BM_CompensatorCycle(benchmark::State& state) {
+  DelayCompensator<Wall> comp(Wall{}, CompensatorOptions{});
+  std::uint64_t stamp = 0;
+  Eigen::Vector3d x(0, 0, -0.002), shown;
+  for (int k = 0; k < 400; ++k) (void)comp.command(++stamp, x, shown);
+  auto call = [&] {
+    benchmark::DoNotOptimize(comp.measurement(stamp - 300, Eigen::Vector3d(0, 0, 2.1)));
+    benchmark::DoNotOptimize(comp.command(++stamp, x, shown));
+    benchmark::DoNotOptimize(shown);
+  };
+  for (auto _ : state) call();
+  fulcrum::bench::reportAllocations(state, call);
+}
+BENCHMARK(BM_CompensatorCycle);
+
+struct Packet {
+  std::uint64_t stamp;
+  double x[3];
+};
+
+void BM_DelayChannelSendReceive(benchmark::State& state) {
+  ChannelOptions o;
+  o.delay = 0.075;
+  o.jitter = 0.2;
+  o.loss = 0.05;
+  DelayChannel<Packet> ch(o);
+  double t = 0.0;
+  Packet p{};
+  auto call = [&] {
+    t += 1e-3;
+    benchmark::DoNotOptimize(ch.send(Packet{static_cast<std::uint64_t>(t * 1e3), {0, 0, 0}}, t));
+    while (ch.receive(t, p)) benchmark::DoNotOptimize(p);
+  };
+  for (int k = 0; k < 200; ++k) call();  // fill the pipe: ~75 packets in flight
+  for (auto _ : state) call();
+  fulcrum::bench::reportAllocations(state, call);
+}
+BENCHMARK(BM_DelayChannelSendReceive);
+
+}  // namespace
+
+BENCHMARK_MAIN();
