@@ -1,0 +1,90 @@
+/// @file
+/// Time-domain passivity at the master's force display (Hannaford–Ryu passivity observer and
+/// controller): whatever produces the displayed force — the compensator's model, a delayed
+/// measurement — the rendered environment may not give the operator more energy than it took from
+/// them. When the observed energy would turn negative, a variable damper dissipates exactly the excess.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "fulcrum/core/invalid_input.hpp"
+#include "fulcrum/core/status.hpp"
+
+namespace fulcrum::haptics {
+
+/// Options of a `PassivityController`.
+struct PassivityOptions {
+  double period = 1e-3;         ///< the haptic cycle Δt [s]
+  double max_damping = 50.0;    ///< the damper's coefficient is capped here [N·s/m] (what the device renders stably)
+  double min_speed = 1e-4;      ///< below this hand speed [m/s] no damping is computed (α ∝ 1/|v|²)
+  double energy_leak = 0.0;     ///< stored (positive) energy decays at this rate [1/s] (0: none), so a long passive history cannot hide a later active phase
+};
+
+/// The passivity observer/controller for a force display of dimension `Dim`. Conventions: `f` is the
+/// force the device applies to the operator's hand [N], `v` the hand's velocity [m/s]; the power
+/// the environment absorbs from the operator is −f·v. The observer integrates it,
+/// E(n) = Σ −f(k)·v(k)·Δt (plus the damper's share); while E ≥ 0 the force passes unchanged, and when
+/// E would go negative the controller outputs f − α·v with α = −E/(|v|²·Δt) (≤ `max_damping`), which
+/// brings E back to zero. noexcept, allocation-free.
+/// @tparam Dim force/velocity dimension (1, 3, 6)
+/// @see [HannafordRyu02]
+template <int Dim>
+class PassivityController {
+ public:
+  using Vector = Eigen::Matrix<double, Dim, 1>;  ///< force or velocity
+
+  /// @param options cycle, damping cap, speed floor, leak
+  /// @throws InvalidInput for a non-positive period or damping cap, a negative speed floor or leak
+  explicit PassivityController(PassivityOptions options = {}) : options_(options) {
+    if (!(options.period > 0.0) || !std::isfinite(options.period)) throw InvalidInput("period", "must be positive and finite");
+    if (!(options.max_damping > 0.0) || !std::isfinite(options.max_damping)) throw InvalidInput("max_damping", "must be positive and finite");
+    if (!(options.min_speed >= 0.0) || !std::isfinite(options.min_speed)) throw InvalidInput("min_speed", "must be non-negative");
+    if (!(options.energy_leak >= 0.0) || !std::isfinite(options.energy_leak)) throw InvalidInput("energy_leak", "must be non-negative");
+    leak_ = std::exp(-options.energy_leak * options.period);
+  }
+
+  /// One cycle: the force `f` the environment wants to display and the hand velocity `v`.
+  /// @param f desired force on the hand [N]
+  /// @param v hand velocity [m/s]
+  /// @param[out] out the force to display [N]; untouched unless `kOk`
+  /// @return `kNonFiniteInput` for non-finite input (state unchanged); `kThresholdReached` when the
+  ///         damper was capped and the step stays active (out is still the capped, safest force)
+  core::Status filter(const Vector& f, const Vector& v, Vector& out) noexcept {
+    if (!f.allFinite() || !v.allFinite()) return core::Status::kNonFiniteInput;
+    const double dt = options_.period;
+    double energy = (energy_ > 0.0 ? leak_ * energy_ : energy_) - f.dot(v) * dt;  // the observer, before the damper
+    double alpha = 0.0;
+    const double v2 = v.squaredNorm();
+    if (energy < 0.0 && v2 > options_.min_speed * options_.min_speed) alpha = -energy / (v2 * dt);
+    const bool capped = alpha > options_.max_damping;
+    alpha = std::min(alpha, options_.max_damping);
+    energy += alpha * v2 * dt;  // what the damper dissipated
+    out = f - alpha * v;
+    energy_ = energy;
+    damping_ = alpha;
+    dissipated_ += alpha * v2 * dt;
+    return capped ? core::Status::kThresholdReached : core::Status::kOk;
+  }
+
+  /// The observed energy E [J] (≥ 0 while the environment is passive or the damper keeps up).
+  [[nodiscard]] double energy() const noexcept { return energy_; }
+  /// The damper's coefficient in the last cycle [N·s/m].
+  [[nodiscard]] double damping() const noexcept { return damping_; }
+  /// Energy the damper has dissipated since construction [J].
+  [[nodiscard]] double dissipated() const noexcept { return dissipated_; }
+  /// Forgets the observed energy (e.g. at re-clutch).
+  void reset() noexcept {
+    energy_ = 0.0;
+    damping_ = 0.0;
+  }
+
+ private:
+  PassivityOptions options_;
+  double leak_ = 1.0;
+  double energy_ = 0.0, damping_ = 0.0, dissipated_ = 0.0;
+};
+
+}  // namespace fulcrum::haptics
