@@ -1,4 +1,5 @@
 fulcrum_add_test_module(haptics
+  test_baselines.cpp
   test_compensator.cpp
   test_delay_channel.cpp
   test_incision_force.cpp
