@@ -46,7 +46,6 @@ class BorderedSolver {
     q_.setZero(n_);
     S_.resize(0, 0);
     V_.resize(n_, 0);
-    columns_.clear();
     return core::Status::kOk;
   }
 
@@ -82,21 +81,27 @@ class BorderedSolver {
       }
       source[static_cast<std::size_t>(i)] = static_cast<int>(k);
     }
-    for (int c = static_cast<int>(columns_.size()); c < m; ++c) {
+    const int kept = static_cast<int>(V_.cols());
+    for (int c = kept; c < m; ++c) {
       if (source[static_cast<std::size_t>(c)] < 0) return core::Status::kInvalidArgument;  // a new column not listed dirty
     }
-    const auto column = [&](int c) -> const Column& {
-      const int k = source[static_cast<std::size_t>(c)];
-      return k >= 0 ? fresh[static_cast<std::size_t>(k)] : columns_[static_cast<std::size_t>(c)];
-    };
+    // V: the fresh columns, and the previous V's columns elsewhere.
     SparseMatrix V(n_, m);
     if (m > 0) {
       Eigen::VectorXi sizes(m);
-      for (int c = 0; c < m; ++c) sizes(c) = static_cast<int>(column(c).rows.size());
+      for (int c = 0; c < m; ++c) {
+        const int k = source[static_cast<std::size_t>(c)];
+        sizes(c) = k >= 0 ? static_cast<int>(fresh[static_cast<std::size_t>(k)].rows.size()) : V_.col(c).nonZeros();
+      }
       V.reserve(sizes);
       for (int c = 0; c < m; ++c) {
-        const Column& col = column(c);
-        for (std::size_t k = 0; k < col.rows.size(); ++k) V.insert(col.rows[k], c) = col.values[k];
+        const int k = source[static_cast<std::size_t>(c)];
+        if (k >= 0) {
+          const Column& col = fresh[static_cast<std::size_t>(k)];
+          for (std::size_t e = 0; e < col.rows.size(); ++e) V.insert(col.rows[e], c) = col.values[e];
+        } else {
+          for (SparseMatrix::InnerIterator it(V_, c); it; ++it) V.insert(static_cast<int>(it.row()), c) = it.value();
+        }
       }
       V.makeCompressed();
     }
@@ -125,8 +130,6 @@ class BorderedSolver {
     }
     S_ = std::move(S);
     V_ = std::move(V);
-    columns_.resize(static_cast<std::size_t>(m));
-    for (std::size_t k = 0; k < dirty.size(); ++k) columns_[static_cast<std::size_t>(dirty[k])] = std::move(fresh[k]);
     solves_ += static_cast<long>(dirty.size());
     m_ = m;
     return core::Status::kOk;
@@ -171,7 +174,7 @@ class BorderedSolver {
   [[nodiscard]] long borderSolves() const noexcept { return solves_; }
 
  private:
-  struct Column {
+  struct Column {  // a freshly forward-solved column of V, before it is committed
     std::vector<int> rows;
     std::vector<double> values;
   };
@@ -181,7 +184,6 @@ class BorderedSolver {
   long solves_ = 0;
   Backend base_;
   SparseMatrix V_;
-  std::vector<Column> columns_;
   Eigen::MatrixXd S_;
   Eigen::VectorXd t_, q_;
   Eigen::LLT<Eigen::MatrixXd> schur_;

@@ -137,17 +137,13 @@ class CholmodLdlt {
   }
 
   /// x ← A⁻¹·x on CHOLMOD's simplicial factor, allocation-free: `cholmod_solve2` mallocs twice per
-  /// call even with its workspaces kept, so the factor is copied once into packed arrays (strictly
-  /// lower L by columns, D apart) and solved here: `forwardInPlace`, D⁻¹, `backwardInPlace`.
+  /// call even with its workspaces kept, so the factor is copied once into packed arrays (L by chains
+  /// of columns, D apart) and solved here: `forwardInPlace`, D⁻¹, `backwardInPlace`.
   core::Status solveInPlace(Eigen::VectorXd& x) noexcept {
-    if (factor_ == nullptr) return core::Status::kNotReady;
-    if (x.size() != n_) return core::Status::kInvalidArgument;
-    for (int k = 0; k < n_; ++k) work_(k) = x(perm_[static_cast<std::size_t>(k)]);
-    forward(work_.data());
-    work_.array() *= dinv_.array();
-    backward(work_.data());
-    for (int k = 0; k < n_; ++k) x(perm_[static_cast<std::size_t>(k)]) = work_(k);
-    return core::Status::kOk;
+    const core::Status s = forwardInPlace(x);
+    if (s != core::Status::kOk) return s;
+    x.array() *= dinv_.array();
+    return backwardInPlace(x);
   }
   /// x ← L⁻¹·P·x (A = Pᵀ·L·D·Lᵀ·P): the forward half of a solve; the result is in the permuted
   /// order. Work is proportional to the reach of x's nonzeros (zero entries are skipped), so a sparse
@@ -327,14 +323,10 @@ class EigenLdlt {
 
   /// x ← A⁻¹·x, allocation-free.
   core::Status solveInPlace(Eigen::VectorXd& x) noexcept {
-    if (n_ == 0 || x.size() != n_) return core::Status::kNotReady;
-    const auto& P = ldlt_.permutationP().indices();
-    for (int i = 0; i < n_; ++i) work_(P(i)) = x(i);  // work = P·x
-    ldlt_.matrixL().solveInPlace(work_);
-    work_.array() *= dinv_.array();
-    ldlt_.matrixU().solveInPlace(work_);
-    for (int i = 0; i < n_; ++i) x(i) = work_(P(i));  // x = Pᵀ·work
-    return core::Status::kOk;
+    const core::Status s = forwardInPlace(x);
+    if (s != core::Status::kOk) return s;
+    x.array() *= dinv_.array();
+    return backwardInPlace(x);
   }
   /// x ← L⁻¹·P·x (A = Pᵀ·L·D·Lᵀ·P), the result in the permuted order; allocation-free.
   core::Status forwardInPlace(Eigen::VectorXd& x) noexcept {

@@ -84,7 +84,6 @@ class DelayChannel {
     probability(options.gilbert_elliott.loss_bad, "gilbert_elliott.loss_bad");
     if (options.capacity == 0) throw InvalidInput("capacity", "must be positive");
     heap_.reserve(options.capacity);
-    outages_.reserve(16);
   }
 
   /// Loses every packet sent in [start, end). Setup-time.
