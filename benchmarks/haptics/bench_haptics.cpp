@@ -1,5 +1,5 @@
 // haptics: the 1 kHz calls — eq. (23), one RLS update, one compensator cycle (command + measurement
-// with its history search) and one delay-channel send/receive.
+// with its history search), one delay-channel send/receive, one two-stage predictor cycle.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -87,6 +87,30 @@ void BM_DelayChannelSendReceive(benchmark::State& state) {
   fulcrum::bench::reportAllocations(state, call);
 }
 BENCHMARK(BM_DelayChannelSendReceive);
+
+// One cycle of the two-stage predictor while cutting (the compensator's model in an incision), and a
+// compensator cycle on it.
+void BM_IncisionPredictor(benchmark::State& state) {
+  IncisionPredictorParams p;
+  p.cutting = {150.0, 4000.0, 0.3};
+  IncisionForcePredictor predictor(p);
+  BladeState b;
+  b.velocity = Eigen::Vector3d(0, 0, -5e-3);
+  Eigen::Vector3d f;
+  for (int k = 0; k < 1000; ++k) {  // indent and pierce
+    b.position.z() -= 5e-6;
+    (void)predictor.predict(b, f);
+  }
+  auto call = [&] {
+    b.position.z() -= 1e-9;
+    benchmark::DoNotOptimize(predictor.predict(b, f));
+    benchmark::DoNotOptimize(f);
+  };
+  for (auto _ : state) call();
+  state.counters["cutting"] = predictor.stage() == IncisionStage::kCutting ? 1 : 0;
+  fulcrum::bench::reportAllocations(state, call);
+}
+BENCHMARK(BM_IncisionPredictor);
 
 }  // namespace
 

@@ -152,6 +152,10 @@ class DelayChannel {
 
   /// Packets in flight.
   [[nodiscard]] std::size_t inFlight() const noexcept { return heap_.size(); }
+  /// When the next packet in flight arrives [s] (+∞ when none is).
+  [[nodiscard]] double nextArrival() const noexcept {
+    return heap_.empty() ? std::numeric_limits<double>::infinity() : heap_.front().arrival;
+  }
   /// The counters.
   [[nodiscard]] const ChannelStats& stats() const noexcept { return stats_; }
   /// The options.

@@ -1,0 +1,545 @@
+/// @file
+/// A 1 kHz bilateral teleoperation simulation along the tool axis, to compare force-feedback schemes
+/// over delayed, lossy links: a master (haptic device held by a human-arm model, force saturation),
+/// a position-controlled slave with a noisy force sensor, a tissue (Kelvin–Voigt, or the two-stage
+/// incision model with the fem module's contact stiffness), and two seeded `DelayChannel`s.
+/// Scenarios: palpation, a stiffness step, a beating surface, an incision. Setup-time code (it records
+/// traces); every component it steps is loop code.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "fulcrum/core/invalid_input.hpp"
+#include "fulcrum/core/status.hpp"
+#include "fulcrum/haptics/baselines.hpp"
+#include "fulcrum/haptics/compensator.hpp"
+#include "fulcrum/haptics/delay_channel.hpp"
+#include "fulcrum/haptics/force_predictor.hpp"
+#include "fulcrum/haptics/passivity.hpp"
+
+namespace fulcrum::haptics {
+
+/// What the operator does with the tissue.
+enum class TeleopScenario : std::uint8_t {
+  kPalpation,       ///< three presses at 0.5 Hz into a Kelvin–Voigt tissue
+  kStiffnessStep,   ///< palpation; the tissue's stiffness steps by `step_factor` half-way
+  kBeatingSurface,  ///< palpation of a surface moving ±`beat_amplitude` at `beat_hz`
+  kIncision,        ///< a slow push through the rupture threshold, cutting, withdrawal
+};
+
+/// How the master displays force.
+enum class FeedbackMethod : std::uint8_t {
+  kCompensated,    ///< `DelayCompensator` on a local model, then the passivity layer (ours)
+  kRaw,            ///< the newest delayed measurement
+  kLowPass,        ///< raw, first-order low-pass filtered
+  kWaveVariables,  ///< Niemeyer–Slotine wave variables (velocity-commanded slave)
+  kPassivityOnly,  ///< raw through the passivity layer
+};
+
+/// The method's short name ("ours", "raw", "low-pass", "wave", "passivity").
+[[nodiscard]] constexpr const char* methodName(FeedbackMethod m) noexcept {
+  switch (m) {
+    case FeedbackMethod::kCompensated: return "ours";
+    case FeedbackMethod::kRaw: return "raw";
+    case FeedbackMethod::kLowPass: return "low-pass";
+    case FeedbackMethod::kWaveVariables: return "wave";
+    case FeedbackMethod::kPassivityOnly: return "passivity";
+  }
+  return "?";
+}
+
+/// The operator's arm on the device: a mass pulled by a spring–damper towards the intended position.
+struct HumanArm {
+  double mass = 0.6;        ///< hand, arm share and device [kg]
+  double stiffness = 1000;  ///< arm stiffness towards the intent [N/m]
+  double damping = 25;      ///< arm damping [N·s/m]
+};
+
+/// The haptic device (PHANToM class).
+struct MasterDevice {
+  double saturation = 8.5;  ///< peak force [N]
+  /// Physical damping [N·s/m]. With Δt = 1 ms it bounds the stiffness a virtual wall can render
+  /// passively to 2b/Δt = 800 N/m (Colgate's condition); stiffer tissue relies on the hand's damping.
+  double damping = 0.4;
+  /// The stiffest wall it renders stably at 1 kHz [N/m] (a PHANToM 1.5: ~800). Stiffer tissue is
+  /// scaled down: every method's displayed force is multiplied by min(1, this / k₀), k₀ the tissue's
+  /// (initial) stiffness — the force scale an operator sets for the tissue in front of them.
+  double renderable_stiffness = 800;
+};
+
+/// The slave robot.
+struct SlaveRobot {
+  double bandwidth_hz = 15;    ///< position-control bandwidth (critically damped) [Hz]
+  double sensor_noise = 0.02;  ///< force-sensor noise, standard deviation [N]
+};
+
+/// The link's impairments (each direction gets half the round trip).
+struct NetworkConditions {
+  double round_trip = 0.0;      ///< [s]
+  double jitter = 0.0;          ///< relative delay variation (0.2: ±20 %)
+  double loss = 0.0;            ///< Bernoulli loss per packet and direction
+  bool outage = false;          ///< one outage of `outage_length` at `outage_start` (both directions)
+  double outage_start = 3.0;    ///< [s]
+  double outage_length = 0.2;   ///< [s]
+};
+
+/// One simulation's set-up.
+struct TeleopOptions {
+  TeleopScenario scenario = TeleopScenario::kPalpation;  ///< what the operator does
+  FeedbackMethod method = FeedbackMethod::kCompensated;  ///< how force is displayed
+  NetworkConditions network;                             ///< the link
+  std::uint64_t seed = 1;                                ///< channels, sensor noise, the operator's depth and pace
+  double period = 1e-3;                                  ///< the loop's cycle [s]
+  HumanArm arm;                                          ///< the operator
+  MasterDevice device;                                   ///< the haptic device
+  SlaveRobot slave;                                      ///< the slave
+  double tissue_stiffness = 1000;   ///< Kelvin–Voigt stiffness [N/m] (incision: the normal of K* when `incision_stiffness` is zero)
+  double tissue_damping = 2.0;      ///< Kelvin–Voigt damping [N·s/m]
+  double step_factor = 1.5;         ///< stiffness step: k → factor·k at half time
+  double beat_amplitude = 1.5e-3;   ///< beating surface: ± amplitude [m] (3 mm peak to peak)
+  double beat_hz = 1.2;             ///< beating frequency [Hz]
+  /// Incision: the contact node's condensed stiffness K* from the fem module (3×3 [N/m]); zero means
+  /// isotropic `tissue_stiffness`.
+  Eigen::Matrix3d incision_stiffness = Eigen::Matrix3d::Zero();
+  double rupture_force = 2.5;                                 ///< incision: rupture threshold [N]
+  IncisionForceParams<double> cutting{150.0, 4000.0, 0.0};    ///< incision: ε, τ, m g of eq. (23)
+  /// The local palpation model's prior relative stiffness error (k̂ = (1 + e)·k): identified on
+  /// another specimen; it adapts k̂, ĉ on line from the slave's reports.
+  double model_error = -0.2;
+  /// The incision model's relative error in K* and ε (it does not adapt): identified by the batch
+  /// fit on the same tissue type (within 2 % in the identification test; 5 % assumed here).
+  double incision_model_error = -0.05;
+  double lowpass_cutoff_hz = 3.0;   ///< low-pass baseline cut-off [Hz]
+  double wave_impedance = 30.0;     ///< wave-variable impedance b [N·s/m] (30: the stiffest feel that stays stable here)
+  /// Wave filtering: both ends low-pass the arriving wave at this cut-off [Hz] (a first-order filter
+  /// on a wave keeps the channel passive and damps the reflections a position-controlled slave and a
+  /// one-cycle-late master would otherwise bounce between them; Niemeyer and Slotine).
+  double wave_filter_hz = 10.0;
+  CompensatorOptions compensator{}; ///< ours: the compensator's filter and clamps
+  PassivityOptions passivity{};     ///< ours and passivity-only: the passivity layer
+};
+
+/// What one simulation recorded, one entry per cycle. Positions along the tool axis, positive into
+/// the tissue; forces positive when they push the tool out.
+struct TeleopTrace {
+  std::vector<double> time;       ///< [s]
+  std::vector<double> x_master;   ///< master (hand) position [m]
+  std::vector<double> v_master;   ///< master velocity [m/s]
+  std::vector<double> x_slave;    ///< slave position [m]
+  std::vector<double> f_display;  ///< force displayed to the hand, after saturation [N]
+  std::vector<double> f_tissue;   ///< true tissue force on the slave [N]
+  std::vector<double> surface;    ///< surface position [m]
+  std::vector<double> stiffness;  ///< true Kelvin–Voigt stiffness [N/m] (0 in an incision)
+  double round_trip = 0.0;        ///< the nominal round trip [s]
+  double force_scale = 1.0;       ///< displayed force / environment force (the device's stiffness limit)
+};
+
+/// A run against the same run without delay.
+struct TeleopMetrics {
+  double force_rmse = 0.0;          ///< RMS of displayed − undelayed displayed force [N]
+  /// Perceived stiffness / the true stiffness as rendered (force_scale·k): the regression slope of
+  /// displayed force on the master's indentation. NaN for an incision.
+  double stiffness_ratio = 0.0;
+  double peak_ratio = 0.0;          ///< peak tissue force / the undelayed run's
+  double position_error = 0.0;      ///< RMS of slave − master position delayed by the one-way delay [m]
+  double drift = 0.0;               ///< |slave − master| over the final rest phase [m]
+  double hf_rms = 0.0;              ///< RMS of the displayed force above ~10 Hz [N]
+  double hf_ratio = 0.0;            ///< hf_rms / the undelayed run's (stable: ≤ 2)
+  double channel_energy = 0.0;      ///< net work of the displayed force on the hand [J] (> 0: active)
+};
+
+namespace detail {
+
+// The master's command to the local models: position and velocity along the axis, and the time.
+struct TeleopCommand {
+  double x = 0.0, v = 0.0, t = 0.0;
+};
+
+// The local Kelvin–Voigt model of the compensator: f = k̂·δ + ĉ·δ̇ for δ = x − s(t) > 0, and a
+// two-parameter RLS (forgetting 0.998) that adapts k̂, ĉ from the slave's (δ, δ̇, f) reports.
+class KelvinVoigtModel {
+ public:
+  using Command = TeleopCommand;
+  using Force = Eigen::Matrix<double, 1, 1>;
+  KelvinVoigtModel(double k, double c, double amplitude, double hz) : amplitude_(amplitude), omega_(2.0 * std::numbers::pi * hz) {
+    theta_ << k, c;
+    p_ = Eigen::Matrix2d::Identity();
+    p_(0, 0) = 1e6;  // k in N/m, c in N·s/m: a loose prior
+    p_(1, 1) = 1e2;
+  }
+  [[nodiscard]] double surface(double t) const noexcept { return amplitude_ * std::sin(omega_ * t); }
+  [[nodiscard]] double surfaceRate(double t) const noexcept { return amplitude_ * omega_ * std::cos(omega_ * t); }
+  core::Status predict(const Command& c, Force& f) noexcept {
+    const double d = c.x - surface(c.t);
+    f(0) = d > 0.0 ? std::max(0.0, theta_(0) * d + theta_(1) * (c.v - surfaceRate(c.t))) : 0.0;
+    return core::Status::kOk;
+  }
+  // A slave report: its position x and velocity v at time t and the force it measured.
+  void adapt(double x, double v, double t, double f) noexcept {
+    const double d = x - surface(t), d_dot = v - surfaceRate(t);
+    if (!(d > 5e-4) || !std::isfinite(d_dot) || !std::isfinite(f)) return;
+    constexpr double kLambda = 0.998;
+    const Eigen::Vector2d phi(d, d_dot);
+    const Eigen::Vector2d pphi = p_ * phi;
+    const double denom = kLambda + phi.dot(pphi);
+    const Eigen::Vector2d gain = pphi / denom;
+    theta_ += gain * (f - phi.dot(theta_));
+    p_ = (p_ - gain * pphi.transpose()) / kLambda;
+    if (p_.trace() > 1e6) p_ *= 1e6 / p_.trace();  // no wind-up while not in contact-rich motion
+    theta_(0) = std::max(theta_(0), 0.0);
+    theta_(1) = std::max(theta_(1), 0.0);
+  }
+  [[nodiscard]] double stiffness() const noexcept { return theta_(0); }
+
+ private:
+  Eigen::Vector2d theta_;
+  Eigen::Matrix2d p_;
+  double amplitude_, omega_;
+};
+
+// The incision predictor on the tool axis: the blade at z = −x, the surface z = 0, normal +z.
+class AxialIncisionModel {
+ public:
+  using Command = TeleopCommand;
+  using Force = Eigen::Matrix<double, 1, 1>;
+  explicit AxialIncisionModel(const IncisionPredictorParams& p) : predictor_(p) {}
+  core::Status predict(const Command& c, Force& f) noexcept {
+    BladeState b;
+    b.position = Eigen::Vector3d(0.0, 0.0, -c.x);
+    b.velocity = Eigen::Vector3d(0.0, 0.0, -c.v);
+    Eigen::Vector3d force;
+    const core::Status s = predictor_.predict(b, force);
+    if (s != core::Status::kOk) return s;
+    f(0) = force.z();
+    return core::Status::kOk;
+  }
+  [[nodiscard]] const IncisionForcePredictor& predictor() const noexcept { return predictor_; }
+
+ private:
+  IncisionForcePredictor predictor_;
+};
+
+// Either local model behind one ForceModel.
+class TeleopModel {
+ public:
+  using Command = TeleopCommand;
+  using Force = Eigen::Matrix<double, 1, 1>;
+  explicit TeleopModel(KelvinVoigtModel kv) : kv_(kv), incision_(IncisionPredictorParams{}), is_incision_(false) {}
+  explicit TeleopModel(const IncisionPredictorParams& p) : kv_(0, 0, 0, 1), incision_(p), is_incision_(true) {}
+  core::Status predict(const Command& c, Force& f) noexcept { return is_incision_ ? incision_.predict(c, f) : kv_.predict(c, f); }
+  void adapt(double x, double v, double t, double f) noexcept {
+    if (!is_incision_) kv_.adapt(x, v, t, f);
+  }
+
+ private:
+  KelvinVoigtModel kv_;
+  AxialIncisionModel incision_;
+  bool is_incision_;
+};
+
+struct ForwardPacket {
+  std::uint64_t stamp = 0;
+  double x = 0.0, v = 0.0, wave = 0.0;
+};
+struct BackwardPacket {
+  std::uint64_t echo = 0;
+  double force = 0.0, x = 0.0, v = 0.0, t = 0.0, wave = 0.0;
+};
+
+inline IncisionPredictorParams incisionParams(const TeleopOptions& o, double scale) {
+  IncisionPredictorParams p;
+  const Eigen::Matrix3d k = o.incision_stiffness.isZero() ? Eigen::Matrix3d(Eigen::Matrix3d::Identity() * o.tissue_stiffness) : o.incision_stiffness;
+  p.contact_stiffness = scale * k;
+  p.contact_damping = o.tissue_damping;
+  p.rupture_force = o.rupture_force;
+  p.cutting = o.cutting;
+  p.cutting.stiffness *= scale;
+  return p;
+}
+
+}  // namespace detail
+
+/// The operator's intended position x_d(t) and its rate.
+struct Intent {
+  double x = 0.0;  ///< intended position [m]
+  double v = 0.0;  ///< its rate [m/s]
+};
+/// Duration of a scenario [s] (the last second is a rest out of contact).
+[[nodiscard]] inline double scenarioDuration(TeleopScenario s) noexcept { return s == TeleopScenario::kIncision ? 9.0 : 7.0; }
+/// The intent. Palpations press from 5 mm above the surface to 6·`depth` mm into it, three presses
+/// at 0.5·`rate` Hz, then rest; the incision pushes in at 5·`rate` mm/s to 20 mm, holds until 6 s,
+/// withdraws in 2 s, rests. Both fit their scenario's duration for `rate` in [1, 1.2].
+/// @param s the scenario
+/// @param t time [s]
+/// @param depth scale of the palpation depth (1: 6 mm)
+/// @param rate scale of the palpation frequency or the incision speed (1: 0.5 Hz, 5 mm/s)
+[[nodiscard]] inline Intent scenarioIntent(TeleopScenario s, double t, double depth = 1.0, double rate = 1.0) noexcept {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  if (s == TeleopScenario::kIncision) {
+    const double speed = 5e-3 * rate, t_in = 25e-3 / speed;
+    if (t < t_in) return {-5e-3 + speed * t, speed};
+    if (t < 6.0) return {20e-3, 0.0};
+    if (t < 8.0) return {20e-3 - 12.5e-3 * (t - 6.0), -12.5e-3};
+    return {-5e-3, 0.0};
+  }
+  const double w = kTwoPi * 0.5 * rate, stroke = 5e-3 + 6e-3 * depth;
+  if (t >= 3.0 * kTwoPi / w) return {-5e-3, 0.0};
+  return {-5e-3 + stroke * 0.5 * (1.0 - std::cos(w * t)), stroke * 0.5 * w * std::sin(w * t)};
+}
+
+/// Runs one teleoperation simulation.
+/// @param o set-up (validated)
+/// @return the trace, one sample per cycle
+/// @throws InvalidInput naming an option out of range (non-positive period or stiffness, negative
+///         delay, loss outside [0, 1), …)
+inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
+  if (!(o.period > 0.0) || !std::isfinite(o.period)) throw InvalidInput("period", "must be positive and finite");
+  if (!(o.tissue_stiffness > 0.0) || !std::isfinite(o.tissue_stiffness)) throw InvalidInput("tissue_stiffness", "must be positive and finite");
+  if (!(o.tissue_damping >= 0.0) || !std::isfinite(o.tissue_damping)) throw InvalidInput("tissue_damping", "must be non-negative");
+  if (!(o.network.round_trip >= 0.0) || !std::isfinite(o.network.round_trip)) throw InvalidInput("network.round_trip", "must be non-negative and finite");
+  if (!(o.arm.mass > 0.0) || !(o.arm.stiffness >= 0.0) || !(o.arm.damping >= 0.0)) throw InvalidInput("arm", "mass must be positive, stiffness and damping non-negative");
+  if (!(o.device.saturation > 0.0)) throw InvalidInput("device.saturation", "must be positive");
+  if (!(o.device.renderable_stiffness > 0.0)) throw InvalidInput("device.renderable_stiffness", "must be positive");
+  if (!(o.slave.bandwidth_hz > 0.0) || !(o.slave.sensor_noise >= 0.0)) throw InvalidInput("slave", "bandwidth must be positive, noise non-negative");
+  if (!(o.model_error > -1.0) || !std::isfinite(o.model_error)) throw InvalidInput("model_error", "must be > −1");
+  if (!(o.incision_model_error > -1.0) || !std::isfinite(o.incision_model_error)) throw InvalidInput("incision_model_error", "must be > −1");
+
+  using F1 = Eigen::Matrix<double, 1, 1>;
+  const double dt = o.period;
+  const auto cycles = static_cast<std::size_t>(std::llround(scenarioDuration(o.scenario) / dt));
+  ChannelOptions ch;
+  ch.delay = 0.5 * o.network.round_trip;
+  ch.jitter = o.network.jitter;
+  ch.loss = o.network.loss;
+  ch.capacity = 8192;
+  ch.seed = 2 * o.seed + 1;
+  DelayChannel<detail::ForwardPacket> forward(ch);
+  ch.seed = 2 * o.seed + 2;
+  DelayChannel<detail::BackwardPacket> backward(ch);
+  if (o.network.outage) {
+    forward.addOutage(o.network.outage_start, o.network.outage_start + o.network.outage_length);
+    backward.addOutage(o.network.outage_start, o.network.outage_start + o.network.outage_length);
+  }
+  std::mt19937_64 rng(o.seed * 7919 + 17);
+  // The operator differs from seed to seed: palpation depth ±15 %, pace +0–20 %.
+  std::mt19937_64 operator_rng(o.seed * 104729 + 3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double depth = 0.85 + 0.3 * unit(operator_rng), rate = 1.0 + 0.2 * unit(operator_rng);
+  std::normal_distribution<double> noise(0.0, std::max(o.slave.sensor_noise, 1e-300));  // σ > 0 required; unused when 0
+
+  const bool incision = o.scenario == TeleopScenario::kIncision;
+  const bool beating = o.scenario == TeleopScenario::kBeatingSurface;
+  const double amplitude = beating ? o.beat_amplitude : 0.0;
+  // The truth, and the local model with the prior error.
+  detail::KelvinVoigtModel truth_kv(o.tissue_stiffness, o.tissue_damping, amplitude, o.beat_hz);
+  IncisionForcePredictor truth_incision(detail::incisionParams(o, 1.0));
+  detail::TeleopModel model = incision ? detail::TeleopModel(detail::incisionParams(o, 1.0 + o.incision_model_error))
+                                       : detail::TeleopModel(detail::KelvinVoigtModel((1.0 + o.model_error) * o.tissue_stiffness, o.tissue_damping, amplitude, o.beat_hz));
+  DelayCompensator<detail::TeleopModel> compensator(model, o.compensator);
+  PassivityOptions po = o.passivity;
+  po.period = dt;
+  PassivityController<1> passivity(po);
+  RawFeedback<1> raw;
+  LowPassFeedback<1> lowpass(o.lowpass_cutoff_hz, dt);
+  WaveVariables<1> wave(o.wave_impedance);
+
+  TeleopTrace tr;
+  tr.round_trip = o.network.round_trip;
+  const double k0 = incision ? detail::incisionParams(o, 1.0).contact_stiffness(2, 2) : o.tissue_stiffness;
+  tr.force_scale = std::min(1.0, o.device.renderable_stiffness / k0);
+  for (auto* v : {&tr.time, &tr.x_master, &tr.v_master, &tr.x_slave, &tr.f_display, &tr.f_tissue, &tr.surface, &tr.stiffness}) v->reserve(cycles);
+
+  const Intent start = scenarioIntent(o.scenario, 0.0, depth, rate);
+  double xm = start.x, vm = 0.0;           // master
+  double xs = start.x, vs = 0.0;           // slave
+  double x_cmd = start.x, v_cmd = 0.0;     // slave's command
+  std::uint64_t slave_stamp = 0;           // newest command stamp the slave applied
+  double wave_in_master = 0.0, wave_in_slave = 0.0;
+  std::uint64_t wave_stamp_master = 0;
+  const double omega = 2.0 * std::numbers::pi * o.slave.bandwidth_hz;
+  const double wave_alpha = 1.0 - std::exp(-2.0 * std::numbers::pi * o.wave_filter_hz * dt);
+  double wave_master_filtered = 0.0, wave_slave_filtered = 0.0;
+
+  for (std::size_t k = 0; k < cycles; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const std::uint64_t stamp = k + 1;
+    // Master: the measurements that have arrived.
+    detail::BackwardPacket bp;
+    while (backward.receive(t, bp)) {
+      const F1 f(bp.force);
+      raw.measurement(bp.echo, f);
+      lowpass.measurement(bp.echo, f);
+      if (compensator.measurement(bp.echo, f) == core::Status::kOk) {
+        compensator.model().adapt(bp.x, bp.v, bp.t, bp.force);
+      }
+      if (bp.echo > wave_stamp_master) {
+        wave_stamp_master = bp.echo;
+        wave_in_master = bp.wave;
+      }
+    }
+    // Master: the force to display (positive pushes the hand out of the tissue).
+    double f_disp = 0.0, u_wave = 0.0;
+    switch (o.method) {
+      case FeedbackMethod::kCompensated: {
+        F1 f = F1::Zero();
+        if (compensator.command(stamp, detail::TeleopCommand{xm, vm, t}, f) == core::Status::kOk) f_disp = f(0);
+        break;
+      }
+      case FeedbackMethod::kRaw:
+      case FeedbackMethod::kPassivityOnly: f_disp = raw.output()(0); break;
+      case FeedbackMethod::kLowPass: f_disp = lowpass.step()(0); break;
+      case FeedbackMethod::kWaveVariables: {
+        F1 force = F1::Zero(), u = F1::Zero();
+        wave_master_filtered += wave_alpha * (wave_in_master - wave_master_filtered);
+        wave.master(F1(vm), F1(wave_master_filtered), force, u);
+        f_disp = force(0);
+        u_wave = u(0);
+        break;
+      }
+    }
+    f_disp *= tr.force_scale;
+    if (o.method == FeedbackMethod::kCompensated || o.method == FeedbackMethod::kPassivityOnly) {
+      F1 out = F1::Zero();
+      // The passivity convention: force on the hand and the hand's velocity.
+      if (passivity.filter(F1(-f_disp), F1(vm), out) != core::Status::kNonFiniteInput) f_disp = -out(0);
+    }
+    f_disp = std::clamp(f_disp, -o.device.saturation, o.device.saturation);
+    // Master: the hand and the device (semi-implicit Euler).
+    const Intent in = scenarioIntent(o.scenario, t, depth, rate);
+    const double am = (o.arm.stiffness * (in.x - xm) + o.arm.damping * (in.v - vm) - o.device.damping * vm - f_disp) / o.arm.mass;
+    tr.time.push_back(t);
+    tr.x_master.push_back(xm);
+    tr.v_master.push_back(vm);
+    tr.f_display.push_back(f_disp);
+    forward.send(detail::ForwardPacket{stamp, xm, vm, u_wave}, t);
+    vm += am * dt;
+    xm += vm * dt;
+
+    // Slave: the newest command that has arrived.
+    detail::ForwardPacket fp;
+    while (forward.receive(t, fp)) {
+      if (fp.stamp <= slave_stamp) continue;  // older, reordered or duplicated
+      slave_stamp = fp.stamp;
+      if (o.method != FeedbackMethod::kWaveVariables) {
+        x_cmd = fp.x;
+        v_cmd = fp.v;
+      } else {
+        wave_in_slave = fp.wave;
+      }
+    }
+    // Tissue force on the slave.
+    const double surface = truth_kv.surface(t);
+    double k_true = o.tissue_stiffness;
+    if (o.scenario == TeleopScenario::kStiffnessStep && t >= 0.5 * scenarioDuration(o.scenario)) k_true *= o.step_factor;
+    double f_tissue = 0.0;
+    if (incision) {
+      BladeState b;
+      b.position = Eigen::Vector3d(0.0, 0.0, -xs);
+      b.velocity = Eigen::Vector3d(0.0, 0.0, -vs);
+      Eigen::Vector3d f;
+      if (truth_incision.predict(b, f) == core::Status::kOk) f_tissue = f.z();
+    } else {
+      const double d = xs - surface;
+      f_tissue = d > 0.0 ? std::max(0.0, k_true * d + o.tissue_damping * (vs - truth_kv.surfaceRate(t))) : 0.0;
+    }
+    const double f_meas = f_tissue + (o.slave.sensor_noise > 0.0 ? noise(rng) : 0.0);
+    double wave_back = 0.0;
+    if (o.method == FeedbackMethod::kWaveVariables) {
+      F1 xdot = F1::Zero(), v = F1::Zero();
+      wave_slave_filtered += wave_alpha * (wave_in_slave - wave_slave_filtered);
+      wave.slave(F1(wave_slave_filtered), F1(f_meas), xdot, v);
+      v_cmd = xdot(0);
+      x_cmd += v_cmd * dt;
+      wave_back = v(0);
+    }
+    backward.send(detail::BackwardPacket{slave_stamp, f_meas, xs, vs, t, wave_back}, t);
+    tr.x_slave.push_back(xs);
+    tr.f_tissue.push_back(f_tissue);
+    tr.surface.push_back(surface);
+    tr.stiffness.push_back(incision ? 0.0 : k_true);  // 0: not a Kelvin–Voigt tissue
+    // Slave dynamics: critically damped position control with velocity feed-forward.
+    const double as = omega * omega * (x_cmd - xs) + 2.0 * omega * (v_cmd - vs);
+    vs += as * dt;
+    xs += vs * dt;
+  }
+  return tr;
+}
+
+/// Compares a run with the same run without delay (same scenario, seed and tissue; raw feedback
+/// over a perfect link is the usual reference).
+/// @param run the delayed run
+/// @param reference the undelayed run (same length)
+/// @throws InvalidInput for traces of different lengths or shorter than 2 s
+inline TeleopMetrics compareTeleoperation(const TeleopTrace& run, const TeleopTrace& reference) {
+  const std::size_t n = run.time.size();
+  if (n != reference.time.size()) throw InvalidInput("reference", "must have as many cycles as the run");
+  if (n < 2000) throw InvalidInput("run", "is shorter than 2 s");
+  const double dt = run.time[1] - run.time[0];
+  TeleopMetrics m;
+  const auto hf = [&](const std::vector<double>& f) {  // RMS of f minus its centred 50 ms moving average
+    const std::size_t h = static_cast<std::size_t>(std::llround(0.025 / dt));
+    std::vector<double> prefix(n + 1, 0.0);
+    for (std::size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + f[i];
+    double s = 0.0;
+    for (std::size_t i = h; i + h < n; ++i) {
+      const double mean = (prefix[i + h + 1] - prefix[i - h]) / static_cast<double>(2 * h + 1);
+      s += (f[i] - mean) * (f[i] - mean);
+    }
+    return std::sqrt(s / static_cast<double>(n - 2 * h));
+  };
+  double se = 0.0, peak = 0.0, peak_ref = 0.0, energy = 0.0;
+  // Perceived stiffness: least squares f = K·δ + b over the samples indenting more than 0.5 mm, with
+  // δ the master's indentation; for a stiffness step, the second half only. Ratio to the true k.
+  double sdd = 0, sd = 0, sf = 0, sdf = 0, cnt = 0, k_true = 0;
+  const std::size_t half = n / 2;
+  const bool step = run.stiffness.front() != run.stiffness.back();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double e = run.f_display[i] - reference.f_display[i];
+    se += e * e;
+    peak = std::max(peak, run.f_tissue[i]);
+    peak_ref = std::max(peak_ref, reference.f_tissue[i]);
+    energy += -run.f_display[i] * run.v_master[i] * dt;
+    const double d = run.x_master[i] - run.surface[i];
+    if (d > 5e-4 && (!step || i >= half) && (run.stiffness[i] > 0.0)) {
+      sdd += d * d;
+      sd += d;
+      sf += run.f_display[i];
+      sdf += d * run.f_display[i];
+      cnt += 1;
+      k_true = run.stiffness[i];
+    }
+  }
+  m.force_rmse = std::sqrt(se / static_cast<double>(n));
+  const double det = cnt * sdd - sd * sd;
+  if (run.stiffness.back() == 0.0) {
+    m.stiffness_ratio = std::numeric_limits<double>::quiet_NaN();  // an incision has no one stiffness
+  } else {
+    m.stiffness_ratio = (cnt > 10 && det > 0.0) ? ((cnt * sdf - sd * sf) / det) / (run.force_scale * k_true) : 0.0;
+  }
+  m.peak_ratio = peak_ref > 0.0 ? peak / peak_ref : 0.0;
+  const auto lag = static_cast<std::size_t>(std::llround(0.5 * run.round_trip / dt));
+  double pe = 0.0;
+  for (std::size_t i = lag; i < n; ++i) pe += (run.x_slave[i] - run.x_master[i - lag]) * (run.x_slave[i] - run.x_master[i - lag]);
+  m.position_error = std::sqrt(pe / static_cast<double>(n - lag));
+  const auto rest = static_cast<std::size_t>(std::llround(0.5 / dt));
+  double drift = 0.0;
+  for (std::size_t i = n - rest; i < n; ++i) drift += std::abs(run.x_slave[i] - run.x_master[i]);
+  m.drift = drift / static_cast<double>(rest);
+  m.hf_rms = hf(run.f_display);
+  const double hf_ref = hf(reference.f_display);
+  m.hf_ratio = hf_ref > 0.0 ? m.hf_rms / hf_ref : 0.0;
+  m.channel_energy = energy;
+  return m;
+}
+
+}  // namespace fulcrum::haptics

@@ -1,0 +1,139 @@
+// The 1 kHz teleoperation simulation: issue 9's targets for the compensator at 1000 N/m palpation
+// (5 seeds, mean), the baselines' known weaknesses, determinism, and option checks. The table in
+// docs/haptics.md comes from the same functions (benchmarks/haptics/teleop_table.cpp).
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "fulcrum/haptics.hpp"
+#include "test_support.hpp"
+
+namespace fulcrum::haptics {
+namespace {
+
+TeleopMetrics mean(const TeleopOptions& o, int seeds = 5) {
+  TeleopMetrics sum;
+  for (int s = 1; s <= seeds; ++s) {
+    TeleopOptions run = o;
+    run.seed = static_cast<std::uint64_t>(s);
+    TeleopOptions ref = run;
+    ref.method = FeedbackMethod::kRaw;
+    ref.network = {};
+    const TeleopMetrics m = compareTeleoperation(simulateTeleoperation(run), simulateTeleoperation(ref));
+    sum.force_rmse += m.force_rmse / seeds;
+    sum.stiffness_ratio += m.stiffness_ratio / seeds;
+    sum.peak_ratio += m.peak_ratio / seeds;
+    sum.drift += m.drift / seeds;
+    sum.hf_ratio += m.hf_ratio / seeds;
+    sum.channel_energy += m.channel_energy / seeds;
+  }
+  return sum;
+}
+
+// Issue 9, at 1000 N/m palpation: RMSE ≤ 0.3 N at ≤ 150 ms and ≤ 0.4 N at 600 ms; stiffness ≥ 0.8 of
+// true at ≤ 150 ms and ≥ 0.7 at 300 ms; peak ≤ 1.3× at ≤ 150 ms; drift ≤ 0.1 mm.
+TEST(TeleoperationTest, CompensatorMeetsTheTargetsAt1000NPerM) {
+  for (double rtt : {0.05, 0.15, 0.3, 0.6}) {
+    TeleopOptions o;
+    o.network.round_trip = rtt;
+    const TeleopMetrics m = mean(o);
+    std::printf("ours, RTT %3.0f ms: RMSE %.3f N, stiffness %.2f, peak %.2f, drift %.4f mm, HF %.2f\n", rtt * 1e3, m.force_rmse, m.stiffness_ratio,
+                m.peak_ratio, m.drift * 1e3, m.hf_ratio);
+    EXPECT_LE(m.force_rmse, rtt <= 0.15 ? 0.3 : 0.4) << rtt;
+    if (rtt <= 0.15) {
+      EXPECT_GE(m.stiffness_ratio, 0.8) << rtt;
+      EXPECT_LE(m.peak_ratio, 1.3) << rtt;
+    }
+    if (rtt <= 0.3) {
+      EXPECT_GE(m.stiffness_ratio, 0.7) << rtt;
+    }
+    EXPECT_LE(m.drift, 1e-4) << rtt;
+  }
+}
+
+// Stable (high-frequency force ≤ 2× the undelayed run's) at every delay ≤ 600 ms with 20 % jitter and
+// 5 % loss each way.
+TEST(TeleoperationTest, CompensatorIsStableWithJitterAndLoss) {
+  for (double rtt : {0.05, 0.15, 0.3, 0.6}) {
+    TeleopOptions o;
+    o.network = {rtt, 0.2, 0.05};
+    const TeleopMetrics m = mean(o);
+    std::printf("ours, RTT %3.0f ms, 20 %% jitter, 5 %% loss: RMSE %.3f N, HF %.2f, energy %.2f mJ\n", rtt * 1e3, m.force_rmse, m.hf_ratio,
+                m.channel_energy * 1e3);
+    EXPECT_LE(m.hf_ratio, 2.0) << rtt;
+    EXPECT_LE(m.force_rmse, 0.4) << rtt;
+  }
+}
+
+// The baselines' known weaknesses, as measured here: raw feedback puts net energy into the hand from
+// 50 ms, has lost the stiffness at 150 ms and oscillates (high-frequency force > 2×) at 600 ms with
+// 20 % jitter and 5 % loss; wave
+// variables are passive but feel soft (≤ 0.4 of true stiffness at 150 ms); low-pass is far behind.
+TEST(TeleoperationTest, BaselinesShowTheirKnownWeaknesses) {
+  TeleopOptions o;
+  o.method = FeedbackMethod::kRaw;
+  o.network.round_trip = 0.05;
+  EXPECT_GT(mean(o, 3).channel_energy, 0.002);  // the display did net work on the hand: active
+  o.network.round_trip = 0.15;
+  const TeleopMetrics raw150 = mean(o, 3);
+  EXPECT_LT(raw150.stiffness_ratio, 0.8);
+  EXPECT_GT(raw150.channel_energy, 0.01);
+  o.network = {0.6, 0.2, 0.05};
+  EXPECT_GT(mean(o, 3).hf_ratio, 2.0);
+  o.network = {0.15, 0.0, 0.0};
+  o.method = FeedbackMethod::kWaveVariables;
+  const TeleopMetrics wave = mean(o, 3);
+  EXPECT_LE(wave.stiffness_ratio, 0.4);
+  EXPECT_LE(wave.channel_energy, 0.0);  // passive
+  o.method = FeedbackMethod::kCompensated;
+  const TeleopMetrics ours = mean(o, 3);
+  o.method = FeedbackMethod::kLowPass;
+  const TeleopMetrics lowpass = mean(o, 3);
+  EXPECT_LT(3.0 * ours.force_rmse, lowpass.force_rmse);
+}
+
+TEST(TeleoperationTest, OtherScenariosStayStableWithTheCompensator) {
+  for (TeleopScenario s : {TeleopScenario::kStiffnessStep, TeleopScenario::kBeatingSurface, TeleopScenario::kIncision}) {
+    TeleopOptions o;
+    o.scenario = s;
+    o.network = {0.3, 0.1, 0.01};
+    const TeleopMetrics m = mean(o, 2);
+    EXPECT_LE(m.hf_ratio, 2.0) << static_cast<int>(s);
+    EXPECT_LE(m.force_rmse, 0.4) << static_cast<int>(s);
+    EXPECT_LE(m.peak_ratio, 1.3) << static_cast<int>(s);
+  }
+  TeleopOptions o;
+  o.scenario = TeleopScenario::kIncision;
+  EXPECT_TRUE(std::isnan(mean(o, 1).stiffness_ratio));
+}
+
+TEST(TeleoperationTest, SameSeedSameRun) {
+  TeleopOptions o;
+  o.network = {0.15, 0.2, 0.05, true};
+  const TeleopTrace a = simulateTeleoperation(o), b = simulateTeleoperation(o);
+  EXPECT_EQ(a.f_display, b.f_display);
+  EXPECT_EQ(a.x_slave, b.x_slave);
+  o.seed = 2;
+  EXPECT_NE(simulateTeleoperation(o).f_display, a.f_display);
+}
+
+TEST(TeleoperationTest, BadOptionsAreNamed) {
+  TeleopOptions o;
+  o.tissue_stiffness = -1.0;
+  EXPECT_NE(test::invalidInputMessage([&] { (void)simulateTeleoperation(o); }).find("tissue_stiffness"), std::string::npos);
+  o = {};
+  o.network.round_trip = NAN;
+  EXPECT_NE(test::invalidInputMessage([&] { (void)simulateTeleoperation(o); }).find("round_trip"), std::string::npos);
+  o = {};
+  o.network.loss = 1.5;
+  EXPECT_NE(test::invalidInputMessage([&] { (void)simulateTeleoperation(o); }).find("loss"), std::string::npos);
+  TeleopTrace shorter = simulateTeleoperation(TeleopOptions{});
+  TeleopTrace ref = shorter;
+  shorter.time.pop_back();
+  EXPECT_NE(test::invalidInputMessage([&] { (void)compareTeleoperation(shorter, ref); }).find("reference"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fulcrum::haptics
