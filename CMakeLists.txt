@@ -19,6 +19,10 @@ find_package(CHOLMOD REQUIRED)
 find_package(Threads REQUIRED)
 # JSON files (system configuration, task definitions): Debian's nlohmann-json3-dev, header-only.
 find_package(nlohmann_json 3 REQUIRED)
+# The teleoperation link's authenticated encryption (ChaCha20-Poly1305): Debian's libsodium-dev.
+# Only the `net` module needs it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET GLOBAL libsodium)
 
 # ---------------------------------------------------------------------------------------------------
 # Generated headers
@@ -27,8 +31,8 @@ configure_file(cmake/version.hpp.in "${FULCRUM_GENERATED_INCLUDE_DIR}/fulcrum/co
 
 # ---------------------------------------------------------------------------------------------------
 # One INTERFACE target per module. Include direction (DESIGN.md): core <- kinematics, trajectory, fem,
-# io <- task <- skill; core, kinematics <- vision; fem <- haptics.
-set(FULCRUM_MODULES core kinematics trajectory fem io task skill vision haptics)
+# io <- task <- skill; core, kinematics <- vision; fem <- haptics <- net.
+set(FULCRUM_MODULES core kinematics trajectory fem io task skill vision haptics net)
 set(fulcrum_deps_core Eigen3::Eigen)
 set(fulcrum_deps_kinematics fulcrum_core nlohmann_json::nlohmann_json)
 set(fulcrum_deps_trajectory fulcrum_core)
@@ -38,6 +42,7 @@ set(fulcrum_deps_task fulcrum_core fulcrum_trajectory fulcrum_io nlohmann_json::
 set(fulcrum_deps_skill fulcrum_task fulcrum_trajectory fulcrum_kinematics fulcrum_io)
 set(fulcrum_deps_vision fulcrum_core fulcrum_kinematics)
 set(fulcrum_deps_haptics fulcrum_core fulcrum_fem)
+set(fulcrum_deps_net fulcrum_core fulcrum_haptics PkgConfig::SODIUM)
 
 foreach(module IN LISTS FULCRUM_MODULES)
   add_library(fulcrum_${module} INTERFACE)

@@ -38,3 +38,12 @@ endif()
 
 fulcrum_add_benchmark(fulcrum_bench_fem fem fem/bench_fem.cpp)
 fulcrum_add_benchmark(fulcrum_bench_haptics haptics haptics/bench_haptics.cpp)
+fulcrum_add_benchmark(fulcrum_bench_net net net/bench_net.cpp)
+
+# The teleoperation comparison table of docs/haptics.md (a program, not a Google Benchmark).
+add_executable(fulcrum_teleop_table haptics/teleop_table.cpp)
+target_link_libraries(fulcrum_teleop_table PRIVATE fulcrum::haptics fulcrum_warnings)
+if(FULCRUM_BUILD_TESTS)
+  add_test(NAME benchmark.teleop_table_smoke COMMAND fulcrum_teleop_table --seeds 1)
+  set_tests_properties(benchmark.teleop_table_smoke PROPERTIES LABELS haptics TIMEOUT 600)
+endif()

@@ -7,6 +7,7 @@ FULCRUM_PACKAGES=(
   cmake g++ ccache pkg-config make   # toolchain
   libeigen3-dev libsuitesparse-dev   # the library's dependencies (Eigen 3.4, CHOLMOD)
   nlohmann-json3-dev                 # JSON files (system configuration, task definitions)
+  libsodium-dev                      # net: the teleoperation link's ChaCha20-Poly1305
   libboost-graph-dev                 # oracle: Bellman-Ford for the task planner tests
   libgtest-dev libbenchmark-dev      # tests and benchmarks
   liborocos-kdl-dev libvisp-dev      # oracles: KDL (kinematics), ViSP (visual servoing)

@@ -18,6 +18,7 @@ add_subdirectory(task)
 add_subdirectory(vision)
 add_subdirectory(fem)
 add_subdirectory(haptics)
+add_subdirectory(net)
 
 # ---- header self-containment: one generated TU per public header, including only that header ----
 file(GLOB_RECURSE fulcrum_public_headers RELATIVE "${PROJECT_SOURCE_DIR}/include"

@@ -6,6 +6,7 @@
 #include "fulcrum/fem.hpp"
 #include "fulcrum/haptics.hpp"
 #include "fulcrum/kinematics.hpp"
+#include "fulcrum/net.hpp"
 #include "fulcrum/task.hpp"
 #include "fulcrum/trajectory.hpp"
 #include "fulcrum/vision.hpp"
