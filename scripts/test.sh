@@ -12,6 +12,10 @@ source "$root/scripts/setup.sh"
 fulcrum_setup
 
 build_dir="$root/build"
+# ccache: paths under the checkout are hashed relative to it and the working directory is left out of
+# the hash, so a fresh clone elsewhere (CI) reuses the cache of an earlier build.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$root}"
+export CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-true}"
 cmake_args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER_LAUNCHER=ccache
             -DFULCRUM_BUILD_TESTS=ON -DFULCRUM_BUILD_EXAMPLES=ON -DFULCRUM_BUILD_BENCHMARKS=ON)
 ctest_args=()
