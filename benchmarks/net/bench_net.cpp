@@ -121,7 +121,8 @@ void BM_MasterCycle(benchmark::State& state) {
     r.echo = stamp - 300;
     r.time = t;
     r.force = Eigen::Vector3d(0, 0, 2.1);
-    (void)slave.send(r, report.data(), report.size(), rn);  // the slave's side, outside the master's budget in reality
+    (void)slave.send(r, report.data(), report.size(),
+                     rn);  // the slave's side, outside the master's budget in reality
     ReportMessage got;
     if (master.receive(report.data(), rn, t, got) == fulcrum::core::Status::kOk) {
       watchdog.packet(t);

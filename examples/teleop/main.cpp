@@ -37,7 +37,9 @@ constexpr double kDt = 1e-3;
 
 // A shared clock origin for both processes (set before fork), so message times compare.
 Clock::time_point g_origin;
-double now() { return std::chrono::duration<double>(Clock::now() - g_origin).count(); }
+double now() {
+  return std::chrono::duration<double>(Clock::now() - g_origin).count();
+}
 
 // The safety-tier changes of one end; engaged ↔ holding flaps (a late or lost packet) are counted.
 struct StateLog {
@@ -74,7 +76,8 @@ int runSlave(net::UdpSocket& socket, std::uint16_t relay_port, double seconds) {
   StateLog log("slave");
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 0.02);
-  Eigen::Vector3d x = Eigen::Vector3d(0, 0, 0.005), v = Eigen::Vector3d::Zero(), cmd = x, cmd_v = Eigen::Vector3d::Zero();
+  Eigen::Vector3d x = Eigen::Vector3d(0, 0, 0.005), v = Eigen::Vector3d::Zero(), cmd = x,
+                  cmd_v = Eigen::Vector3d::Zero();
   std::uint64_t echo = 0;
   const double omega = 2.0 * M_PI * 15.0;
   auto next = Clock::now();
@@ -103,20 +106,23 @@ int runSlave(net::UdpSocket& socket, std::uint16_t relay_port, double seconds) {
     net::ReportMessage r;
     r.echo = echo;
     r.time = t;
-    r.force = Eigen::Vector3d(0, 0, (depth > 0 ? std::max(0.0, 1000.0 * depth - 2.0 * v.z()) : 0.0) + noise(rng));
+    r.force =
+        Eigen::Vector3d(0, 0, (depth > 0 ? std::max(0.0, 1000.0 * depth - 2.0 * v.z()) : 0.0) + noise(rng));
     r.position = x;
     r.state = static_cast<std::uint8_t>(watchdog.state());
     std::array<std::uint8_t, 256> out{};
-    if (link.send(r, out.data(), out.size(), n) == core::Status::kOk) (void)socket.sendTo(out.data(), n, relay_port);
+    if (link.send(r, out.data(), out.size(), n) == core::Status::kOk)
+      (void)socket.sendTo(out.data(), n, relay_port);
     next += std::chrono::microseconds(1000);
     std::this_thread::sleep_until(next);
   }
   log.print();
   const auto& c = link.openerCounters();
-  std::printf("slave: accepted %llu, rejected %llu auth, %llu replayed, %llu too old, %llu malformed, %llu stale\n",
-              static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.rejected_auth),
-              static_cast<unsigned long long>(c.replayed), static_cast<unsigned long long>(c.too_old), static_cast<unsigned long long>(c.malformed),
-              static_cast<unsigned long long>(link.counters().stale));
+  std::printf(
+      "slave: accepted %llu, rejected %llu auth, %llu replayed, %llu too old, %llu malformed, %llu stale\n",
+      static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.rejected_auth),
+      static_cast<unsigned long long>(c.replayed), static_cast<unsigned long long>(c.too_old),
+      static_cast<unsigned long long>(c.malformed), static_cast<unsigned long long>(link.counters().stale));
   // Frozen and disengaged from the outage, engaged again after the re-clutch.
   bool froze = false, reengaged = false;
   for (const auto& [t, s] : log.changes) {
@@ -173,15 +179,17 @@ int runMaster(net::UdpSocket& socket, std::uint16_t relay_port, double seconds) 
     c.velocity = Eigen::Vector3d(0, 0, vz);
     c.clutch = !(t >= 1.6 && t < 1.8);
     std::array<std::uint8_t, 256> out{};
-    if (link.send(c, out.data(), out.size(), n) == core::Status::kOk) (void)socket.sendTo(out.data(), n, relay_port);
+    if (link.send(c, out.data(), out.size(), n) == core::Status::kOk)
+      (void)socket.sendTo(out.data(), n, relay_port);
     next += std::chrono::microseconds(1000);
     std::this_thread::sleep_until(next);
   }
   log.print();
   const auto& c = link.openerCounters();
-  std::printf("master: accepted %llu reports, rejected %llu auth, %llu replayed; peak displayed force %.2f N\n",
-              static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.rejected_auth),
-              static_cast<unsigned long long>(c.replayed), max_force);
+  std::printf(
+      "master: accepted %llu reports, rejected %llu auth, %llu replayed; peak displayed force %.2f N\n",
+      static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.rejected_auth),
+      static_cast<unsigned long long>(c.replayed), max_force);
   bool froze = false, disengaged = false, reengaged = false;
   for (const auto& [t, s] : log.changes) {
     froze = froze || s == net::LinkState::kFrozen;
@@ -195,8 +203,12 @@ int runMaster(net::UdpSocket& socket, std::uint16_t relay_port, double seconds) 
 
 int main(int argc, char** argv) {
   double seconds = 3.0, rtt = 0.1, loss = 0.01;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  for (int i = 1; i < argc; i += 2) {
     const std::string a = argv[i];
+    if (i + 1 >= argc) {  // --help, or an option without its value
+      std::fprintf(stderr, "usage: %s [--seconds S] [--rtt SECONDS] [--loss P]\n", argv[0]);
+      return 2;
+    }
     if (a == "--seconds") {
       seconds = std::atof(argv[i + 1]);
     } else if (a == "--rtt") {
@@ -223,8 +235,10 @@ int main(int argc, char** argv) {
     net::UdpRelay relay(master_socket.port(), slave_socket.port(), ch, ch);
     relay.addOutage(1.0, 1.3);  // the relay's clock starts now, like g_origin (within microseconds)
     g_origin = Clock::now();
-    std::printf("fulcrum-teleop: master :%u, slave :%u, relay :%u/:%u, RTT %.0f ms, loss %.1f %%, outage 1.0–1.3 s\n", master_socket.port(),
-                slave_socket.port(), relay.masterSidePort(), relay.slaveSidePort(), rtt * 1e3, loss * 100);
+    std::printf(
+        "fulcrum-teleop: master :%u, slave :%u, relay :%u/:%u, RTT %.0f ms, loss %.1f %%, outage 1.0–1.3 s\n",
+        master_socket.port(), slave_socket.port(), relay.masterSidePort(), relay.slaveSidePort(), rtt * 1e3,
+        loss * 100);
     std::fflush(stdout);
     const pid_t relay_pid = fork();
     if (relay_pid == 0) {
@@ -236,8 +250,10 @@ int main(int argc, char** argv) {
       relay.run(stop);
       timer.join();
       const net::RelayStats s = relay.stats();
-      std::printf("relay: to slave %llu sent, %llu lost; to master %llu sent, %llu lost\n", static_cast<unsigned long long>(s.to_slave.sent),
-                  static_cast<unsigned long long>(s.to_slave.lost), static_cast<unsigned long long>(s.to_master.sent),
+      std::printf("relay: to slave %llu sent, %llu lost; to master %llu sent, %llu lost\n",
+                  static_cast<unsigned long long>(s.to_slave.sent),
+                  static_cast<unsigned long long>(s.to_slave.lost),
+                  static_cast<unsigned long long>(s.to_master.sent),
                   static_cast<unsigned long long>(s.to_master.lost));
       std::fflush(stdout);
       _exit(0);
@@ -253,7 +269,8 @@ int main(int argc, char** argv) {
     int status = 0, slave_rc = 1;
     if (waitpid(slave_pid, &status, 0) == slave_pid && WIFEXITED(status)) slave_rc = WEXITSTATUS(status);
     waitpid(relay_pid, &status, 0);
-    std::printf("fulcrum-teleop: master %s, slave %s\n", master_rc == 0 ? "ok" : "FAILED", slave_rc == 0 ? "ok" : "FAILED");
+    std::printf("fulcrum-teleop: master %s, slave %s\n", master_rc == 0 ? "ok" : "FAILED",
+                slave_rc == 0 ? "ok" : "FAILED");
     return master_rc == 0 && slave_rc == 0 ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fulcrum-teleop: %s\n", e.what());

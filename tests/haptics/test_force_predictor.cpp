@@ -5,8 +5,8 @@
 #include <cmath>
 #include <vector>
 
-#include <Eigen/Core>
 #include <gtest/gtest.h>
+#include <Eigen/Core>
 
 #include "allocation_guard.hpp"
 #include "fulcrum/fem/incision_simulation.hpp"
@@ -67,7 +67,8 @@ TEST(IncisionPredictorTest, StagesOfAPushThroughTheSurface) {
     if (p.stage() == IncisionStage::kIndentation) {
       // −(K*·u + c·(v·n)n), u from the point where the blade crossed the surface.
       const Eigen::Vector3d u = blade(z, -v).position - p.contactPoint();
-      const Eigen::Vector3d expected = -(params().contact_stiffness * u + params().contact_damping * (-v) * Eigen::Vector3d::UnitZ());
+      const Eigen::Vector3d expected =
+          -(params().contact_stiffness * u + params().contact_damping * (-v) * Eigen::Vector3d::UnitZ());
       EXPECT_LT((f - expected).norm(), 1e-12);
       EXPECT_LT(f.z(), params().rupture_force);
       last_normal = f.z();
@@ -96,7 +97,8 @@ TEST(IncisionPredictorTest, StagesOfAPushThroughTheSurface) {
     previous = f;
     z += 10e-3 * dt;
   }
-  const std::vector<IncisionStage> expected{IncisionStage::kApproach, IncisionStage::kIndentation, IncisionStage::kRupture, IncisionStage::kCutting,
+  const std::vector<IncisionStage> expected{IncisionStage::kApproach,   IncisionStage::kIndentation,
+                                            IncisionStage::kRupture,    IncisionStage::kCutting,
                                             IncisionStage::kWithdrawal, IncisionStage::kApproach};
   EXPECT_EQ(stages, expected);
   // Reversing at the front changes the friction term's sign (2τ·v·r ≈ 0.9 N here) but the elastic part
@@ -121,7 +123,8 @@ TEST(IncisionPredictorTest, IndentationMatchesTheFemContactForce) {
   p.rupture_force = 1e3;
   IncisionForcePredictor predictor(p);
   Eigen::Vector3d f;
-  ASSERT_EQ(predictor.predict({p.surface_point, Eigen::Vector3d::Zero()}, f), Status::kOk);  // touch (depth 0: approach)
+  ASSERT_EQ(predictor.predict({p.surface_point, Eigen::Vector3d::Zero()}, f),
+            Status::kOk);  // touch (depth 0: approach)
   const Eigen::Vector3d u(2e-4, -1e-4, -1e-3);
   BladeState b{p.surface_point + u, Eigen::Vector3d::Zero()};
   ASSERT_EQ(predictor.predict(b, f), Status::kOk);
@@ -138,7 +141,8 @@ TEST(IncisionPredictorTest, IndentationMatchesTheFemContactForce) {
 // along the cut direction, each new millimetre of cut goes to the XFEM simulation as a blade segment;
 // the simulation's published K* comes back into the predictor.
 TEST(IncisionPredictorTest, DrivesTheXfemCutAndTakesItsStiffness) {
-  const ClampedBlock block(10, 6, 5, Eigen::Vector3d(0.05, 0.03, 0.025), Eigen::Vector3d(0.015, 0.015, 0.025));
+  const ClampedBlock block(10, 6, 5, Eigen::Vector3d(0.05, 0.03, 0.025),
+                           Eigen::Vector3d(0.015, 0.015, 0.025));
   fem::BodyOptions o;
   o.rayleigh_beta = 0.01;
   fem::IncisionSimulation<> sim(block.mesh, block.fixed, {block.contact}, o);
@@ -162,7 +166,8 @@ TEST(IncisionPredictorTest, DrivesTheXfemCutAndTakesItsStiffness) {
   ASSERT_EQ(predictor.stage(), IncisionStage::kRupture);
   // Draw the blade along +x (its edge spans 12 mm below to 15 mm above the tip's depth).
   const auto segment = [&](double r) {
-    const Eigen::Vector3d tip = predictor.rupturePoint() + r * Eigen::Vector3d::UnitX() - Eigen::Vector3d(0, 0, 0.012);
+    const Eigen::Vector3d tip =
+        predictor.rupturePoint() + r * Eigen::Vector3d::UnitX() - Eigen::Vector3d(0, 0, 0.012);
     sim.addBladeSegment(tip, tip + Eigen::Vector3d(0, 0, 0.027));
   };
   segment(0.0);
@@ -187,7 +192,8 @@ TEST(IncisionPredictorTest, DrivesTheXfemCutAndTakesItsStiffness) {
   EXPECT_GE(sim.topologyUpdates(), 5);
   EXPECT_GT(sim.snapshot().enriched_dofs, 0);
   // The cut changed the contact stiffness, and the predictor uses it.
-  EXPECT_GT((predictor.params().contact_stiffness - p.contact_stiffness).norm(), 1e-6 * p.contact_stiffness.norm());
+  EXPECT_GT((predictor.params().contact_stiffness - p.contact_stiffness).norm(),
+            1e-6 * p.contact_stiffness.norm());
 }
 
 TEST(IncisionPredictorTest, BadInputIsRefusedAndChangesNothing) {
@@ -212,16 +218,20 @@ TEST(IncisionPredictorTest, BadInputIsRefusedAndChangesNothing) {
 
   IncisionPredictorParams bad = params();
   bad.normal = Eigen::Vector3d(0, 0, 2);
-  EXPECT_NE(test::invalidInputMessage([&] { IncisionForcePredictor x(bad); }).find("normal"), std::string::npos);
+  EXPECT_NE(test::invalidInputMessage([&] { IncisionForcePredictor x(bad); }).find("normal"),
+            std::string::npos);
   bad = params();
   bad.rupture_force = 0.0;
-  EXPECT_NE(test::invalidInputMessage([&] { IncisionForcePredictor x(bad); }).find("rupture_force"), std::string::npos);
+  EXPECT_NE(test::invalidInputMessage([&] { IncisionForcePredictor x(bad); }).find("rupture_force"),
+            std::string::npos);
   bad = params();
   bad.contact_stiffness(2, 2) = -5.0;
-  EXPECT_NE(test::invalidInputMessage([&] { IncisionForcePredictor x(bad); }).find("contact_stiffness"), std::string::npos);
+  EXPECT_NE(test::invalidInputMessage([&] { IncisionForcePredictor x(bad); }).find("contact_stiffness"),
+            std::string::npos);
   bad = params();
   bad.cutting.friction = -1.0;
-  EXPECT_NE(test::invalidInputMessage([&] { IncisionForcePredictor x(bad); }).find("friction"), std::string::npos);
+  EXPECT_NE(test::invalidInputMessage([&] { IncisionForcePredictor x(bad); }).find("friction"),
+            std::string::npos);
 }
 
 TEST(IncisionPredictorTest, PredictAllocatesNothing) {

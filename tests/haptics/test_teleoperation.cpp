@@ -39,8 +39,8 @@ TEST(TeleoperationTest, CompensatorMeetsTheTargetsAt1000NPerM) {
     TeleopOptions o;
     o.network.round_trip = rtt;
     const TeleopMetrics m = mean(o);
-    std::printf("ours, RTT %3.0f ms: RMSE %.3f N, stiffness %.2f, peak %.2f, drift %.4f mm, HF %.2f\n", rtt * 1e3, m.force_rmse, m.stiffness_ratio,
-                m.peak_ratio, m.drift * 1e3, m.hf_ratio);
+    std::printf("ours, RTT %3.0f ms: RMSE %.3f N, stiffness %.2f, peak %.2f, drift %.4f mm, HF %.2f\n",
+                rtt * 1e3, m.force_rmse, m.stiffness_ratio, m.peak_ratio, m.drift * 1e3, m.hf_ratio);
     EXPECT_LE(m.force_rmse, rtt <= 0.15 ? 0.3 : 0.4) << rtt;
     if (rtt <= 0.15) {
       EXPECT_GE(m.stiffness_ratio, 0.8) << rtt;
@@ -60,8 +60,8 @@ TEST(TeleoperationTest, CompensatorIsStableWithJitterAndLoss) {
     TeleopOptions o;
     o.network = {rtt, 0.2, 0.05};
     const TeleopMetrics m = mean(o);
-    std::printf("ours, RTT %3.0f ms, 20 %% jitter, 5 %% loss: RMSE %.3f N, HF %.2f, energy %.2f mJ\n", rtt * 1e3, m.force_rmse, m.hf_ratio,
-                m.channel_energy * 1e3);
+    std::printf("ours, RTT %3.0f ms, 20 %% jitter, 5 %% loss: RMSE %.3f N, HF %.2f, energy %.2f mJ\n",
+                rtt * 1e3, m.force_rmse, m.hf_ratio, m.channel_energy * 1e3);
     EXPECT_LE(m.hf_ratio, 2.0) << rtt;
     EXPECT_LE(m.force_rmse, 0.4) << rtt;
   }
@@ -95,7 +95,8 @@ TEST(TeleoperationTest, BaselinesShowTheirKnownWeaknesses) {
 }
 
 TEST(TeleoperationTest, OtherScenariosStayStableWithTheCompensator) {
-  for (TeleopScenario s : {TeleopScenario::kStiffnessStep, TeleopScenario::kBeatingSurface, TeleopScenario::kIncision}) {
+  for (TeleopScenario s :
+       {TeleopScenario::kStiffnessStep, TeleopScenario::kBeatingSurface, TeleopScenario::kIncision}) {
     TeleopOptions o;
     o.scenario = s;
     o.network = {0.3, 0.1, 0.01};
@@ -122,17 +123,21 @@ TEST(TeleoperationTest, SameSeedSameRun) {
 TEST(TeleoperationTest, BadOptionsAreNamed) {
   TeleopOptions o;
   o.tissue_stiffness = -1.0;
-  EXPECT_NE(test::invalidInputMessage([&] { (void)simulateTeleoperation(o); }).find("tissue_stiffness"), std::string::npos);
+  EXPECT_NE(test::invalidInputMessage([&] { (void)simulateTeleoperation(o); }).find("tissue_stiffness"),
+            std::string::npos);
   o = {};
   o.network.round_trip = NAN;
-  EXPECT_NE(test::invalidInputMessage([&] { (void)simulateTeleoperation(o); }).find("round_trip"), std::string::npos);
+  EXPECT_NE(test::invalidInputMessage([&] { (void)simulateTeleoperation(o); }).find("round_trip"),
+            std::string::npos);
   o = {};
   o.network.loss = 1.5;
-  EXPECT_NE(test::invalidInputMessage([&] { (void)simulateTeleoperation(o); }).find("loss"), std::string::npos);
+  EXPECT_NE(test::invalidInputMessage([&] { (void)simulateTeleoperation(o); }).find("loss"),
+            std::string::npos);
   TeleopTrace shorter = simulateTeleoperation(TeleopOptions{});
   TeleopTrace ref = shorter;
   shorter.time.pop_back();
-  EXPECT_NE(test::invalidInputMessage([&] { (void)compareTeleoperation(shorter, ref); }).find("reference"), std::string::npos);
+  EXPECT_NE(test::invalidInputMessage([&] { (void)compareTeleoperation(shorter, ref); }).find("reference"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -55,7 +55,8 @@ TEST(RelayTest, HundredThousandPacketsWithAttacks) {
       CommandMessage c;
       if (slave.receive(in.data(), n, 0.0, c) != Status::kOk) continue;
       // Accepted: it must be exactly what the master sent under that stamp.
-      if (c.stamp == 0 || c.stamp > kPackets || c.position.z() != 1e-6 * static_cast<double>(c.stamp) || !c.clutch) {
+      if (c.stamp == 0 || c.stamp > kPackets || c.position.z() != 1e-6 * static_cast<double>(c.stamp) ||
+          !c.clutch) {
         ++bad_content;
         continue;
       }
@@ -107,18 +108,25 @@ TEST(RelayTest, HundredThousandPacketsWithAttacks) {
   const OpenerCounters& oc = slave.openerCounters();
   std::uint64_t unique = 0;
   for (std::uint8_t a : accepted) unique += a;
-  std::printf("relay: %llu in, %llu lost, %llu duplicated, %llu reordered; slave received %llu, accepted %llu unique; "
-              "rejected: %llu auth, %llu replayed, %llu too old, %llu malformed; injected %llu forged, %llu replays, %llu flips\n",
-              static_cast<unsigned long long>(rs.to_slave.sent), static_cast<unsigned long long>(rs.to_slave.lost),
-              static_cast<unsigned long long>(rs.to_slave.duplicated), static_cast<unsigned long long>(rs.to_slave.reordered),
-              static_cast<unsigned long long>(received), static_cast<unsigned long long>(unique), static_cast<unsigned long long>(oc.rejected_auth),
-              static_cast<unsigned long long>(oc.replayed), static_cast<unsigned long long>(oc.too_old), static_cast<unsigned long long>(oc.malformed),
-              static_cast<unsigned long long>(forged_sent), static_cast<unsigned long long>(replays_sent), static_cast<unsigned long long>(flips_sent));
+  std::printf(
+      "relay: %llu in, %llu lost, %llu duplicated, %llu reordered; slave received %llu, accepted %llu "
+      "unique; "
+      "rejected: %llu auth, %llu replayed, %llu too old, %llu malformed; injected %llu forged, %llu replays, "
+      "%llu flips\n",
+      static_cast<unsigned long long>(rs.to_slave.sent), static_cast<unsigned long long>(rs.to_slave.lost),
+      static_cast<unsigned long long>(rs.to_slave.duplicated),
+      static_cast<unsigned long long>(rs.to_slave.reordered), static_cast<unsigned long long>(received),
+      static_cast<unsigned long long>(unique), static_cast<unsigned long long>(oc.rejected_auth),
+      static_cast<unsigned long long>(oc.replayed), static_cast<unsigned long long>(oc.too_old),
+      static_cast<unsigned long long>(oc.malformed), static_cast<unsigned long long>(forged_sent),
+      static_cast<unsigned long long>(replays_sent), static_cast<unsigned long long>(flips_sent));
   EXPECT_EQ(bad_content, 0U);          // nothing accepted that was not sent
   EXPECT_EQ(duplicates_accepted, 0U);  // no stamp accepted twice (duplicates, replays)
   EXPECT_EQ(oc.accepted, unique);
   // Every authentic packet the relay delivered was accepted once; the rest is accounted for.
-  EXPECT_EQ(oc.accepted + oc.rejected_auth + oc.replayed + oc.too_old + oc.malformed + slave.wrongSize() + slave.counters().invalid_content, received);
+  EXPECT_EQ(oc.accepted + oc.rejected_auth + oc.replayed + oc.too_old + oc.malformed + slave.wrongSize() +
+                slave.counters().invalid_content,
+            received);
   // Most packets got through (5 % loss each, plus a little kernel loss at most).
   EXPECT_GT(unique, kPackets * 90 / 100);
   EXPECT_GT(oc.rejected_auth + oc.malformed, 0U);

@@ -65,7 +65,8 @@ TEST(SecureChannelTest, RoundTripAndEachDirectionHasItsOwnKey) {
   SlaveEndpoint other_session(testKey(1), 8), other_key(testKey(2), 7);
   EXPECT_EQ(other_session.receive(buf.data(), n, 1.0, got), Status::kAuthenticationFailed);
   EXPECT_EQ(other_key.receive(buf.data(), n, 1.0, got), Status::kAuthenticationFailed);
-  const Key a = deriveDirectionKey(testKey(1), 7, Direction::kMasterToSlave), b = deriveDirectionKey(testKey(1), 7, Direction::kSlaveToMaster);
+  const Key a = deriveDirectionKey(testKey(1), 7, Direction::kMasterToSlave),
+            b = deriveDirectionKey(testKey(1), 7, Direction::kSlaveToMaster);
   EXPECT_NE(a, b);
   // The nonce is the sequence number: the header carries it in clear and it increases by one.
   std::uint64_t seq = 0;
@@ -114,12 +115,15 @@ TEST(SecureChannelTest, ForgeriesReplaysAndOldPacketsAreCounted) {
   // Deliver in a shuffled order inside windows of 500 (reordering within the replay window).
   std::vector<std::size_t> order(sent.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  for (std::size_t b = 0; b < order.size(); b += 500) std::shuffle(order.begin() + static_cast<long>(b), order.begin() + static_cast<long>(b + 500), rng);
+  for (std::size_t b = 0; b < order.size(); b += 500)
+    std::shuffle(order.begin() + static_cast<long>(b), order.begin() + static_cast<long>(b + 500), rng);
   for (std::size_t i : order) ASSERT_EQ(slave.receive(sent[i].data(), n, 0.0, got), Status::kOk) << i;
   // Replays: each already accepted.
-  for (std::size_t i = 2500; i < 3000; ++i) EXPECT_EQ(slave.receive(sent[i].data(), n, 0.0, got), Status::kReplayed);
+  for (std::size_t i = 2500; i < 3000; ++i)
+    EXPECT_EQ(slave.receive(sent[i].data(), n, 0.0, got), Status::kReplayed);
   // Older than the 1024-packet window.
-  for (std::size_t i = 0; i < 100; ++i) EXPECT_EQ(slave.receive(sent[i].data(), n, 0.0, got), Status::kReplayed);
+  for (std::size_t i = 0; i < 100; ++i)
+    EXPECT_EQ(slave.receive(sent[i].data(), n, 0.0, got), Status::kReplayed);
   // Forgeries: a valid header with a fresh sequence number and random ciphertext and tag.
   for (int f = 0; f < 1000; ++f) {
     auto forged = sent.back();
@@ -158,12 +162,14 @@ TEST(SecureChannelTest, ContentIsChecked) {
   EXPECT_EQ(slave.counters().future, 1U);
   EXPECT_EQ(slave.counters().stale, 1U);
   // Unknown flag bits are malformed even when authentic.
-  PacketSealer sealer(deriveDirectionKey(testKey(5), 3, Direction::kMasterToSlave), Direction::kMasterToSlave);
+  PacketSealer sealer(deriveDirectionKey(testKey(5), 3, Direction::kMasterToSlave),
+                      Direction::kMasterToSlave);
   std::array<std::uint8_t, Wire<CommandMessage>::kSize> plain{};
   Wire<CommandMessage>::encode(command(4, 10.0), plain.data());
   plain[72] = 0x80;
   // The endpoint's own sealer has used sequence numbers 1–3; this one starts at 1 too, so skip ahead.
-  for (int i = 0; i < 3; ++i) ASSERT_EQ(sealer.seal(1, plain.data(), plain.size(), buf.data(), buf.size(), n), Status::kOk);
+  for (int i = 0; i < 3; ++i)
+    ASSERT_EQ(sealer.seal(1, plain.data(), plain.size(), buf.data(), buf.size(), n), Status::kOk);
   ASSERT_EQ(sealer.seal(1, plain.data(), plain.size(), buf.data(), buf.size(), n), Status::kOk);
   EXPECT_EQ(slave.receive(buf.data(), n, 10.0, got), Status::kMalformed);
   EXPECT_THROW(SlaveEndpoint(testKey(5), 3, EndpointOptions{0.0, 0.0}), InvalidInput);

@@ -30,7 +30,8 @@ TEST(WatchdogTest, TiersEnterAtTheSpecifiedTimes) {
     if (s != before && s == LinkState::kHolding) hold_at = t - last;
     if (s != before && s == LinkState::kFrozen) freeze_at = t - last;
     if (s != before && s == LinkState::kDisengaged) disengage_at = t - last;
-    if (s == LinkState::kFrozen && std::abs(t - last - (0.010 + 0.0375)) < 0.5 * kDt) scale_at_half = w.forceScale();
+    if (s == LinkState::kFrozen && std::abs(t - last - (0.010 + 0.0375)) < 0.5 * kDt)
+      scale_at_half = w.forceScale();
   }
   EXPECT_NEAR(hold_at, 0.002, kDt + 1e-9);
   EXPECT_NEAR(freeze_at, 0.010, kDt + 1e-9);

@@ -30,11 +30,16 @@ enum class IncisionStage : std::uint8_t {
 /// The stage's name ("approach", "indentation", …).
 [[nodiscard]] constexpr const char* stageName(IncisionStage s) noexcept {
   switch (s) {
-    case IncisionStage::kApproach: return "approach";
-    case IncisionStage::kIndentation: return "indentation";
-    case IncisionStage::kRupture: return "rupture";
-    case IncisionStage::kCutting: return "cutting";
-    case IncisionStage::kWithdrawal: return "withdrawal";
+    case IncisionStage::kApproach:
+      return "approach";
+    case IncisionStage::kIndentation:
+      return "indentation";
+    case IncisionStage::kRupture:
+      return "rupture";
+    case IncisionStage::kCutting:
+      return "cutting";
+    case IncisionStage::kWithdrawal:
+      return "withdrawal";
   }
   return "?";
 }
@@ -76,8 +81,8 @@ struct BladeState {
 /// Satisfies `ForceModel` (Command = `BladeState`, Force = `Eigen::Vector3d`).
 class IncisionForcePredictor {
  public:
-  using Command = BladeState;       ///< the blade's state
-  using Force = Eigen::Vector3d;    ///< force on the blade [N]
+  using Command = BladeState;     ///< the blade's state
+  using Force = Eigen::Vector3d;  ///< force on the blade [N]
 
   /// @param params validated tissue and blade parameters
   /// @throws InvalidInput naming the parameter: a non-finite value, a normal or cut direction that is
@@ -85,15 +90,18 @@ class IncisionForcePredictor {
   ///         damping or eq. (23) parameters
   explicit IncisionForcePredictor(const IncisionPredictorParams& params) : params_(params) {
     if (!params.surface_point.allFinite()) throw InvalidInput("surface_point", "must be finite");
-    if (!params.normal.allFinite() || std::abs(params.normal.norm() - 1.0) > 1e-9) throw InvalidInput("normal", "must be a unit vector");
+    if (!params.normal.allFinite() || std::abs(params.normal.norm() - 1.0) > 1e-9)
+      throw InvalidInput("normal", "must be a unit vector");
     if (!params.cut_direction.allFinite()) throw InvalidInput("cut_direction", "must be finite");
     if (params.cut_direction.squaredNorm() == 0.0) {
       params_.cut_direction = -params.normal;
     } else if (std::abs(params.cut_direction.norm() - 1.0) > 1e-9) {
       throw InvalidInput("cut_direction", "must be a unit vector (or zero for straight in)");
     }
-    if (!(params.contact_damping >= 0.0) || !std::isfinite(params.contact_damping)) throw InvalidInput("contact_damping", "must be finite and non-negative");
-    if (!(params.rupture_force > 0.0) || !std::isfinite(params.rupture_force)) throw InvalidInput("rupture_force", "must be positive and finite");
+    if (!(params.contact_damping >= 0.0) || !std::isfinite(params.contact_damping))
+      throw InvalidInput("contact_damping", "must be finite and non-negative");
+    if (!(params.rupture_force > 0.0) || !std::isfinite(params.rupture_force))
+      throw InvalidInput("rupture_force", "must be positive and finite");
     (void)IncisionForceModel<double>(params.cutting);  // validates ε, τ, m g
     if (setContactStiffness(params.contact_stiffness) != core::Status::kOk) {
       throw InvalidInput("contact_stiffness", "must be finite, symmetric and positive semi-definite");
@@ -148,9 +156,11 @@ class IncisionForcePredictor {
           // Behind the cut front: the material ahead relaxes like a spring of K* along t, so the
           // elastic part falls continuously from ε·r_max to zero; then only friction is left.
           const double front_stiffness = t.dot(params_.contact_stiffness * t);
-          const double elastic = std::max(0.0, params_.cutting.stiffness * cut_length_ - front_stiffness * (cut_length_ - r));
+          const double elastic =
+              std::max(0.0, params_.cutting.stiffness * cut_length_ - front_stiffness * (cut_length_ - r));
           stage_ = elastic > 0.0 ? IncisionStage::kCutting : IncisionStage::kWithdrawal;
-          const double along = elastic + params_.cutting.friction * r_dot * std::max(r, 0.0) + params_.cutting.weight;
+          const double along =
+              elastic + params_.cutting.friction * r_dot * std::max(r, 0.0) + params_.cutting.weight;
           f = -along * t;
         }
         break;
@@ -174,7 +184,8 @@ class IncisionForcePredictor {
     const double m1 = k(0, 0), m2 = k(1, 1), m3 = k(2, 2);
     const double m12 = k(0, 0) * k(1, 1) - k(0, 1) * k(1, 0), m13 = k(0, 0) * k(2, 2) - k(0, 2) * k(2, 0),
                  m23 = k(1, 1) * k(2, 2) - k(1, 2) * k(2, 1);
-    if (m1 < tol || m2 < tol || m3 < tol || m12 < tol * scale || m13 < tol * scale || m23 < tol * scale || k.determinant() < tol * scale * scale) {
+    if (m1 < tol || m2 < tol || m3 < tol || m12 < tol * scale || m13 < tol * scale || m23 < tol * scale ||
+        k.determinant() < tol * scale * scale) {
       return core::Status::kInvalidArgument;
     }
     params_.contact_stiffness = k;
@@ -183,7 +194,8 @@ class IncisionForcePredictor {
   /// Loop-safe update of eq. (23)'s parameters (e.g. from `RecursiveIncisionIdentifier`).
   /// @return `kInvalidArgument` (nothing changed) for non-finite or negative ε, τ
   core::Status setCuttingParams(const IncisionForceParams<double>& p) noexcept {
-    if (!std::isfinite(p.stiffness) || !(p.stiffness >= 0.0) || !std::isfinite(p.friction) || !(p.friction >= 0.0) || !std::isfinite(p.weight)) {
+    if (!std::isfinite(p.stiffness) || !(p.stiffness >= 0.0) || !std::isfinite(p.friction) ||
+        !(p.friction >= 0.0) || !std::isfinite(p.weight)) {
       return core::Status::kInvalidArgument;
     }
     params_.cutting = p;

@@ -49,11 +49,16 @@ enum class FeedbackMethod : std::uint8_t {
 /// The method's short name ("ours", "raw", "low-pass", "wave", "passivity").
 [[nodiscard]] constexpr const char* methodName(FeedbackMethod m) noexcept {
   switch (m) {
-    case FeedbackMethod::kCompensated: return "ours";
-    case FeedbackMethod::kRaw: return "raw";
-    case FeedbackMethod::kLowPass: return "low-pass";
-    case FeedbackMethod::kWaveVariables: return "wave";
-    case FeedbackMethod::kPassivityOnly: return "passivity";
+    case FeedbackMethod::kCompensated:
+      return "ours";
+    case FeedbackMethod::kRaw:
+      return "raw";
+    case FeedbackMethod::kLowPass:
+      return "low-pass";
+    case FeedbackMethod::kWaveVariables:
+      return "wave";
+    case FeedbackMethod::kPassivityOnly:
+      return "passivity";
   }
   return "?";
 }
@@ -85,12 +90,12 @@ struct SlaveRobot {
 
 /// The link's impairments (each direction gets half the round trip).
 struct NetworkConditions {
-  double round_trip = 0.0;      ///< [s]
-  double jitter = 0.0;          ///< relative delay variation (0.2: ±20 %)
-  double loss = 0.0;            ///< Bernoulli loss per packet and direction
-  bool outage = false;          ///< one outage of `outage_length` at `outage_start` (both directions)
-  double outage_start = 3.0;    ///< [s]
-  double outage_length = 0.2;   ///< [s]
+  double round_trip = 0.0;     ///< [s]
+  double jitter = 0.0;         ///< relative delay variation (0.2: ±20 %)
+  double loss = 0.0;           ///< Bernoulli loss per packet and direction
+  bool outage = false;         ///< one outage of `outage_length` at `outage_start` (both directions)
+  double outage_start = 3.0;   ///< [s]
+  double outage_length = 0.2;  ///< [s]
 };
 
 /// One simulation's set-up.
@@ -98,35 +103,37 @@ struct TeleopOptions {
   TeleopScenario scenario = TeleopScenario::kPalpation;  ///< what the operator does
   FeedbackMethod method = FeedbackMethod::kCompensated;  ///< how force is displayed
   NetworkConditions network;                             ///< the link
-  std::uint64_t seed = 1;                                ///< channels, sensor noise, the operator's depth and pace
-  double period = 1e-3;                                  ///< the loop's cycle [s]
-  HumanArm arm;                                          ///< the operator
-  MasterDevice device;                                   ///< the haptic device
-  SlaveRobot slave;                                      ///< the slave
-  double tissue_stiffness = 1000;   ///< Kelvin–Voigt stiffness [N/m] (incision: the normal of K* when `incision_stiffness` is zero)
-  double tissue_damping = 2.0;      ///< Kelvin–Voigt damping [N·s/m]
-  double step_factor = 1.5;         ///< stiffness step: k → factor·k at half time
-  double beat_amplitude = 1.5e-3;   ///< beating surface: ± amplitude [m] (3 mm peak to peak)
-  double beat_hz = 1.2;             ///< beating frequency [Hz]
+  std::uint64_t seed = 1;  ///< channels, sensor noise, the operator's depth and pace
+  double period = 1e-3;    ///< the loop's cycle [s]
+  HumanArm arm;            ///< the operator
+  MasterDevice device;     ///< the haptic device
+  SlaveRobot slave;        ///< the slave
+  double tissue_stiffness =
+      1000;  ///< Kelvin–Voigt stiffness [N/m] (incision: the normal of K* when `incision_stiffness` is zero)
+  double tissue_damping = 2.0;     ///< Kelvin–Voigt damping [N·s/m]
+  double step_factor = 1.5;        ///< stiffness step: k → factor·k at half time
+  double beat_amplitude = 1.5e-3;  ///< beating surface: ± amplitude [m] (3 mm peak to peak)
+  double beat_hz = 1.2;            ///< beating frequency [Hz]
   /// Incision: the contact node's condensed stiffness K* from the fem module (3×3 [N/m]); zero means
   /// isotropic `tissue_stiffness`.
   Eigen::Matrix3d incision_stiffness = Eigen::Matrix3d::Zero();
-  double rupture_force = 2.5;                                 ///< incision: rupture threshold [N]
-  IncisionForceParams<double> cutting{150.0, 4000.0, 0.0};    ///< incision: ε, τ, m g of eq. (23)
+  double rupture_force = 2.5;                               ///< incision: rupture threshold [N]
+  IncisionForceParams<double> cutting{150.0, 4000.0, 0.0};  ///< incision: ε, τ, m g of eq. (23)
   /// The local palpation model's prior relative stiffness error (k̂ = (1 + e)·k): identified on
   /// another specimen; it adapts k̂, ĉ on line from the slave's reports.
   double model_error = -0.2;
   /// The incision model's relative error in K* and ε (it does not adapt): identified by the batch
   /// fit on the same tissue type (within 2 % in the identification test; 5 % assumed here).
   double incision_model_error = -0.05;
-  double lowpass_cutoff_hz = 3.0;   ///< low-pass baseline cut-off [Hz]
-  double wave_impedance = 30.0;     ///< wave-variable impedance b [N·s/m] (30: the stiffest feel that stays stable here)
+  double lowpass_cutoff_hz = 3.0;  ///< low-pass baseline cut-off [Hz]
+  double wave_impedance =
+      30.0;  ///< wave-variable impedance b [N·s/m] (30: the stiffest feel that stays stable here)
   /// Wave filtering: both ends low-pass the arriving wave at this cut-off [Hz] (a first-order filter
   /// on a wave keeps the channel passive and damps the reflections a position-controlled slave and a
   /// one-cycle-late master would otherwise bounce between them; Niemeyer and Slotine).
   double wave_filter_hz = 10.0;
-  CompensatorOptions compensator{}; ///< ours: the compensator's filter and clamps
-  PassivityOptions passivity{};     ///< ours and passivity-only: the passivity layer
+  CompensatorOptions compensator{};  ///< ours: the compensator's filter and clamps
+  PassivityOptions passivity{};      ///< ours and passivity-only: the passivity layer
 };
 
 /// What one simulation recorded, one entry per cycle. Positions along the tool axis, positive into
@@ -146,16 +153,16 @@ struct TeleopTrace {
 
 /// A run against the same run without delay.
 struct TeleopMetrics {
-  double force_rmse = 0.0;          ///< RMS of displayed − undelayed displayed force [N]
+  double force_rmse = 0.0;  ///< RMS of displayed − undelayed displayed force [N]
   /// Perceived stiffness / the true stiffness as rendered (force_scale·k): the regression slope of
   /// displayed force on the master's indentation. NaN for an incision.
   double stiffness_ratio = 0.0;
-  double peak_ratio = 0.0;          ///< peak tissue force / the undelayed run's
-  double position_error = 0.0;      ///< RMS of slave − master position delayed by the one-way delay [m]
-  double drift = 0.0;               ///< |slave − master| over the final rest phase [m]
-  double hf_rms = 0.0;              ///< RMS of the displayed force above ~10 Hz [N]
-  double hf_ratio = 0.0;            ///< hf_rms / the undelayed run's (stable: ≤ 2)
-  double channel_energy = 0.0;      ///< net work of the displayed force on the hand [J] (> 0: active)
+  double peak_ratio = 0.0;      ///< peak tissue force / the undelayed run's
+  double position_error = 0.0;  ///< RMS of slave − master position delayed by the one-way delay [m]
+  double drift = 0.0;           ///< |slave − master| over the final rest phase [m]
+  double hf_rms = 0.0;          ///< RMS of the displayed force above ~10 Hz [N]
+  double hf_ratio = 0.0;        ///< hf_rms / the undelayed run's (stable: ≤ 2)
+  double channel_energy = 0.0;  ///< net work of the displayed force on the hand [J] (> 0: active)
 };
 
 namespace detail {
@@ -171,14 +178,17 @@ class KelvinVoigtModel {
  public:
   using Command = TeleopCommand;
   using Force = Eigen::Matrix<double, 1, 1>;
-  KelvinVoigtModel(double k, double c, double amplitude, double hz) : amplitude_(amplitude), omega_(2.0 * std::numbers::pi * hz) {
+  KelvinVoigtModel(double k, double c, double amplitude, double hz)
+      : amplitude_(amplitude), omega_(2.0 * std::numbers::pi * hz) {
     theta_ << k, c;
     p_ = Eigen::Matrix2d::Identity();
     p_(0, 0) = 1e6;  // k in N/m, c in N·s/m: a loose prior
     p_(1, 1) = 1e2;
   }
   [[nodiscard]] double surface(double t) const noexcept { return amplitude_ * std::sin(omega_ * t); }
-  [[nodiscard]] double surfaceRate(double t) const noexcept { return amplitude_ * omega_ * std::cos(omega_ * t); }
+  [[nodiscard]] double surfaceRate(double t) const noexcept {
+    return amplitude_ * omega_ * std::cos(omega_ * t);
+  }
   core::Status predict(const Command& c, Force& f) noexcept {
     const double d = c.x - surface(c.t);
     f(0) = d > 0.0 ? std::max(0.0, theta_(0) * d + theta_(1) * (c.v - surfaceRate(c.t))) : 0.0;
@@ -234,9 +244,13 @@ class TeleopModel {
  public:
   using Command = TeleopCommand;
   using Force = Eigen::Matrix<double, 1, 1>;
-  explicit TeleopModel(KelvinVoigtModel kv) : kv_(kv), incision_(IncisionPredictorParams{}), is_incision_(false) {}
-  explicit TeleopModel(const IncisionPredictorParams& p) : kv_(0, 0, 0, 1), incision_(p), is_incision_(true) {}
-  core::Status predict(const Command& c, Force& f) noexcept { return is_incision_ ? incision_.predict(c, f) : kv_.predict(c, f); }
+  explicit TeleopModel(KelvinVoigtModel kv)
+      : kv_(kv), incision_(IncisionPredictorParams{}), is_incision_(false) {}
+  explicit TeleopModel(const IncisionPredictorParams& p)
+      : kv_(0, 0, 0, 1), incision_(p), is_incision_(true) {}
+  core::Status predict(const Command& c, Force& f) noexcept {
+    return is_incision_ ? incision_.predict(c, f) : kv_.predict(c, f);
+  }
   void adapt(double x, double v, double t, double f) noexcept {
     if (!is_incision_) kv_.adapt(x, v, t, f);
   }
@@ -258,7 +272,9 @@ struct BackwardPacket {
 
 inline IncisionPredictorParams incisionParams(const TeleopOptions& o, double scale) {
   IncisionPredictorParams p;
-  const Eigen::Matrix3d k = o.incision_stiffness.isZero() ? Eigen::Matrix3d(Eigen::Matrix3d::Identity() * o.tissue_stiffness) : o.incision_stiffness;
+  const Eigen::Matrix3d k = o.incision_stiffness.isZero()
+                                ? Eigen::Matrix3d(Eigen::Matrix3d::Identity() * o.tissue_stiffness)
+                                : o.incision_stiffness;
   p.contact_stiffness = scale * k;
   p.contact_damping = o.tissue_damping;
   p.rupture_force = o.rupture_force;
@@ -275,7 +291,9 @@ struct Intent {
   double v = 0.0;  ///< its rate [m/s]
 };
 /// Duration of a scenario [s] (the last second is a rest out of contact).
-[[nodiscard]] inline double scenarioDuration(TeleopScenario s) noexcept { return s == TeleopScenario::kIncision ? 9.0 : 7.0; }
+[[nodiscard]] inline double scenarioDuration(TeleopScenario s) noexcept {
+  return s == TeleopScenario::kIncision ? 9.0 : 7.0;
+}
 /// The intent. Palpations press from 5 mm above the surface to 6·`depth` mm into it, three presses
 /// at 0.5·`rate` Hz, then rest; the incision pushes in at 5·`rate` mm/s to 20 mm, holds until 6 s,
 /// withdraws in 2 s, rests. Both fit their scenario's duration for `rate` in [1, 1.2].
@@ -283,7 +301,8 @@ struct Intent {
 /// @param t time [s]
 /// @param depth scale of the palpation depth (1: 6 mm)
 /// @param rate scale of the palpation frequency or the incision speed (1: 0.5 Hz, 5 mm/s)
-[[nodiscard]] inline Intent scenarioIntent(TeleopScenario s, double t, double depth = 1.0, double rate = 1.0) noexcept {
+[[nodiscard]] inline Intent scenarioIntent(TeleopScenario s, double t, double depth = 1.0,
+                                           double rate = 1.0) noexcept {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   if (s == TeleopScenario::kIncision) {
     const double speed = 5e-3 * rate, t_in = 25e-3 / speed;
@@ -303,16 +322,25 @@ struct Intent {
 /// @throws InvalidInput naming an option out of range (non-positive period or stiffness, negative
 ///         delay, loss outside [0, 1), …)
 inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
-  if (!(o.period > 0.0) || !std::isfinite(o.period)) throw InvalidInput("period", "must be positive and finite");
-  if (!(o.tissue_stiffness > 0.0) || !std::isfinite(o.tissue_stiffness)) throw InvalidInput("tissue_stiffness", "must be positive and finite");
-  if (!(o.tissue_damping >= 0.0) || !std::isfinite(o.tissue_damping)) throw InvalidInput("tissue_damping", "must be non-negative");
-  if (!(o.network.round_trip >= 0.0) || !std::isfinite(o.network.round_trip)) throw InvalidInput("network.round_trip", "must be non-negative and finite");
-  if (!(o.arm.mass > 0.0) || !(o.arm.stiffness >= 0.0) || !(o.arm.damping >= 0.0)) throw InvalidInput("arm", "mass must be positive, stiffness and damping non-negative");
+  if (!(o.period > 0.0) || !std::isfinite(o.period))
+    throw InvalidInput("period", "must be positive and finite");
+  if (!(o.tissue_stiffness > 0.0) || !std::isfinite(o.tissue_stiffness))
+    throw InvalidInput("tissue_stiffness", "must be positive and finite");
+  if (!(o.tissue_damping >= 0.0) || !std::isfinite(o.tissue_damping))
+    throw InvalidInput("tissue_damping", "must be non-negative");
+  if (!(o.network.round_trip >= 0.0) || !std::isfinite(o.network.round_trip))
+    throw InvalidInput("network.round_trip", "must be non-negative and finite");
+  if (!(o.arm.mass > 0.0) || !(o.arm.stiffness >= 0.0) || !(o.arm.damping >= 0.0))
+    throw InvalidInput("arm", "mass must be positive, stiffness and damping non-negative");
   if (!(o.device.saturation > 0.0)) throw InvalidInput("device.saturation", "must be positive");
-  if (!(o.device.renderable_stiffness > 0.0)) throw InvalidInput("device.renderable_stiffness", "must be positive");
-  if (!(o.slave.bandwidth_hz > 0.0) || !(o.slave.sensor_noise >= 0.0)) throw InvalidInput("slave", "bandwidth must be positive, noise non-negative");
-  if (!(o.model_error > -1.0) || !std::isfinite(o.model_error)) throw InvalidInput("model_error", "must be > −1");
-  if (!(o.incision_model_error > -1.0) || !std::isfinite(o.incision_model_error)) throw InvalidInput("incision_model_error", "must be > −1");
+  if (!(o.device.renderable_stiffness > 0.0))
+    throw InvalidInput("device.renderable_stiffness", "must be positive");
+  if (!(o.slave.bandwidth_hz > 0.0) || !(o.slave.sensor_noise >= 0.0))
+    throw InvalidInput("slave", "bandwidth must be positive, noise non-negative");
+  if (!(o.model_error > -1.0) || !std::isfinite(o.model_error))
+    throw InvalidInput("model_error", "must be > −1");
+  if (!(o.incision_model_error > -1.0) || !std::isfinite(o.incision_model_error))
+    throw InvalidInput("incision_model_error", "must be > −1");
 
   using F1 = Eigen::Matrix<double, 1, 1>;
   const double dt = o.period;
@@ -335,7 +363,8 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
   std::mt19937_64 operator_rng(o.seed * 104729 + 3);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double depth = 0.85 + 0.3 * unit(operator_rng), rate = 1.0 + 0.2 * unit(operator_rng);
-  std::normal_distribution<double> noise(0.0, std::max(o.slave.sensor_noise, 1e-300));  // σ > 0 required; unused when 0
+  std::normal_distribution<double> noise(
+      0.0, std::max(o.slave.sensor_noise, 1e-300));  // σ > 0 required; unused when 0
 
   const bool incision = o.scenario == TeleopScenario::kIncision;
   const bool beating = o.scenario == TeleopScenario::kBeatingSurface;
@@ -343,8 +372,10 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
   // The truth, and the local model with the prior error.
   detail::KelvinVoigtModel truth_kv(o.tissue_stiffness, o.tissue_damping, amplitude, o.beat_hz);
   IncisionForcePredictor truth_incision(detail::incisionParams(o, 1.0));
-  detail::TeleopModel model = incision ? detail::TeleopModel(detail::incisionParams(o, 1.0 + o.incision_model_error))
-                                       : detail::TeleopModel(detail::KelvinVoigtModel((1.0 + o.model_error) * o.tissue_stiffness, o.tissue_damping, amplitude, o.beat_hz));
+  detail::TeleopModel model =
+      incision ? detail::TeleopModel(detail::incisionParams(o, 1.0 + o.incision_model_error))
+               : detail::TeleopModel(detail::KelvinVoigtModel((1.0 + o.model_error) * o.tissue_stiffness,
+                                                              o.tissue_damping, amplitude, o.beat_hz));
   DelayCompensator<detail::TeleopModel> compensator(model, o.compensator);
   PassivityOptions po = o.passivity;
   po.period = dt;
@@ -357,13 +388,15 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
   tr.round_trip = o.network.round_trip;
   const double k0 = incision ? detail::incisionParams(o, 1.0).contact_stiffness(2, 2) : o.tissue_stiffness;
   tr.force_scale = std::min(1.0, o.device.renderable_stiffness / k0);
-  for (auto* v : {&tr.time, &tr.x_master, &tr.v_master, &tr.x_slave, &tr.f_display, &tr.f_tissue, &tr.surface, &tr.stiffness}) v->reserve(cycles);
+  for (auto* v : {&tr.time, &tr.x_master, &tr.v_master, &tr.x_slave, &tr.f_display, &tr.f_tissue, &tr.surface,
+                  &tr.stiffness})
+    v->reserve(cycles);
 
   const Intent start = scenarioIntent(o.scenario, 0.0, depth, rate);
-  double xm = start.x, vm = 0.0;           // master
-  double xs = start.x, vs = 0.0;           // slave
-  double x_cmd = start.x, v_cmd = 0.0;     // slave's command
-  std::uint64_t slave_stamp = 0;           // newest command stamp the slave applied
+  double xm = start.x, vm = 0.0;        // master
+  double xs = start.x, vs = 0.0;        // slave
+  double x_cmd = start.x, v_cmd = 0.0;  // slave's command
+  std::uint64_t slave_stamp = 0;        // newest command stamp the slave applied
   double wave_in_master = 0.0, wave_in_slave = 0.0;
   std::uint64_t wave_stamp_master = 0;
   const double omega = 2.0 * std::numbers::pi * o.slave.bandwidth_hz;
@@ -392,12 +425,17 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
     switch (o.method) {
       case FeedbackMethod::kCompensated: {
         F1 f = F1::Zero();
-        if (compensator.command(stamp, detail::TeleopCommand{xm, vm, t}, f) == core::Status::kOk) f_disp = f(0);
+        if (compensator.command(stamp, detail::TeleopCommand{xm, vm, t}, f) == core::Status::kOk)
+          f_disp = f(0);
         break;
       }
       case FeedbackMethod::kRaw:
-      case FeedbackMethod::kPassivityOnly: f_disp = raw.output()(0); break;
-      case FeedbackMethod::kLowPass: f_disp = lowpass.step()(0); break;
+      case FeedbackMethod::kPassivityOnly:
+        f_disp = raw.output()(0);
+        break;
+      case FeedbackMethod::kLowPass:
+        f_disp = lowpass.step()(0);
+        break;
       case FeedbackMethod::kWaveVariables: {
         F1 force = F1::Zero(), u = F1::Zero();
         wave_master_filtered += wave_alpha * (wave_in_master - wave_master_filtered);
@@ -416,7 +454,9 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
     f_disp = std::clamp(f_disp, -o.device.saturation, o.device.saturation);
     // Master: the hand and the device (semi-implicit Euler).
     const Intent in = scenarioIntent(o.scenario, t, depth, rate);
-    const double am = (o.arm.stiffness * (in.x - xm) + o.arm.damping * (in.v - vm) - o.device.damping * vm - f_disp) / o.arm.mass;
+    const double am =
+        (o.arm.stiffness * (in.x - xm) + o.arm.damping * (in.v - vm) - o.device.damping * vm - f_disp) /
+        o.arm.mass;
     tr.time.push_back(t);
     tr.x_master.push_back(xm);
     tr.v_master.push_back(vm);
@@ -440,7 +480,8 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
     // Tissue force on the slave.
     const double surface = truth_kv.surface(t);
     double k_true = o.tissue_stiffness;
-    if (o.scenario == TeleopScenario::kStiffnessStep && t >= 0.5 * scenarioDuration(o.scenario)) k_true *= o.step_factor;
+    if (o.scenario == TeleopScenario::kStiffnessStep && t >= 0.5 * scenarioDuration(o.scenario))
+      k_true *= o.step_factor;
     double f_tissue = 0.0;
     if (incision) {
       BladeState b;
@@ -450,7 +491,8 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
       if (truth_incision.predict(b, f) == core::Status::kOk) f_tissue = f.z();
     } else {
       const double d = xs - surface;
-      f_tissue = d > 0.0 ? std::max(0.0, k_true * d + o.tissue_damping * (vs - truth_kv.surfaceRate(t))) : 0.0;
+      f_tissue =
+          d > 0.0 ? std::max(0.0, k_true * d + o.tissue_damping * (vs - truth_kv.surfaceRate(t))) : 0.0;
     }
     const double f_meas = f_tissue + (o.slave.sensor_noise > 0.0 ? noise(rng) : 0.0);
     double wave_back = 0.0;
@@ -524,12 +566,14 @@ inline TeleopMetrics compareTeleoperation(const TeleopTrace& run, const TeleopTr
   if (run.stiffness.back() == 0.0) {
     m.stiffness_ratio = std::numeric_limits<double>::quiet_NaN();  // an incision has no one stiffness
   } else {
-    m.stiffness_ratio = (cnt > 10 && det > 0.0) ? ((cnt * sdf - sd * sf) / det) / (run.force_scale * k_true) : 0.0;
+    m.stiffness_ratio =
+        (cnt > 10 && det > 0.0) ? ((cnt * sdf - sd * sf) / det) / (run.force_scale * k_true) : 0.0;
   }
   m.peak_ratio = peak_ref > 0.0 ? peak / peak_ref : 0.0;
   const auto lag = static_cast<std::size_t>(std::llround(0.5 * run.round_trip / dt));
   double pe = 0.0;
-  for (std::size_t i = lag; i < n; ++i) pe += (run.x_slave[i] - run.x_master[i - lag]) * (run.x_slave[i] - run.x_master[i - lag]);
+  for (std::size_t i = lag; i < n; ++i)
+    pe += (run.x_slave[i] - run.x_master[i - lag]) * (run.x_slave[i] - run.x_master[i - lag]);
   m.position_error = std::sqrt(pe / static_cast<double>(n - lag));
   const auto rest = static_cast<std::size_t>(std::llround(0.5 / dt));
   double drift = 0.0;

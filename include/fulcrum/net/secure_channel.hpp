@@ -19,7 +19,8 @@
 
 namespace fulcrum::net {
 
-static_assert(std::endian::native == std::endian::little, "fulcrum::net writes little-endian wire formats with memcpy");
+static_assert(std::endian::native == std::endian::little,
+              "fulcrum::net writes little-endian wire formats with memcpy");
 
 /// A 256-bit key.
 using Key = std::array<std::uint8_t, 32>;
@@ -46,19 +47,22 @@ inline void initSodium() {
   initSodium();
   Key k{};
   const std::uint64_t id = 2ULL * session + static_cast<std::uint64_t>(direction);
-  if (crypto_kdf_derive_from_key(k.data(), k.size(), id, "fulcrum1", link_key.data()) != 0) throw InvalidInput("link_key", "key derivation failed");
+  if (crypto_kdf_derive_from_key(k.data(), k.size(), id, "fulcrum1", link_key.data()) != 0)
+    throw InvalidInput("link_key", "key derivation failed");
   return k;
 }
 
 /// Wire layout of a sealed packet: a 12-byte header sent in clear but authenticated (magic 0x46,
 /// version, direction, payload kind, 64-bit sequence number), the encrypted payload, a 16-byte tag.
 struct PacketLayout {
-  static constexpr std::size_t kHeader = 12;  ///< header bytes
+  static constexpr std::size_t kHeader = 12;                                     ///< header bytes
   static constexpr std::size_t kTag = crypto_aead_chacha20poly1305_ietf_ABYTES;  ///< tag bytes
-  static constexpr std::uint8_t kMagic = 0x46;  ///< 'F'
-  static constexpr std::uint8_t kVersion = 1;   ///< wire version
+  static constexpr std::uint8_t kMagic = 0x46;                                   ///< 'F'
+  static constexpr std::uint8_t kVersion = 1;                                    ///< wire version
   /// Sealed size for a payload of `payload` bytes.
-  [[nodiscard]] static constexpr std::size_t sealedSize(std::size_t payload) noexcept { return kHeader + payload + kTag; }
+  [[nodiscard]] static constexpr std::size_t sealedSize(std::size_t payload) noexcept {
+    return kHeader + payload + kTag;
+  }
 };
 
 /// The sending half of one direction: seals payloads with an increasing sequence number.
@@ -79,7 +83,8 @@ class PacketSealer {
   /// @param capacity its size
   /// @param[out] written bytes written (`PacketLayout::sealedSize(size)`)
   /// @return `kCapacityExceeded` for a too small buffer or an exhausted sequence (nothing written)
-  core::Status seal(std::uint8_t kind, const std::uint8_t* payload, std::size_t size, std::uint8_t* out, std::size_t capacity, std::size_t& written) noexcept {
+  core::Status seal(std::uint8_t kind, const std::uint8_t* payload, std::size_t size, std::uint8_t* out,
+                    std::size_t capacity, std::size_t& written) noexcept {
     const std::size_t total = PacketLayout::sealedSize(size);
     if (capacity < total || sequence_ == ~std::uint64_t{0}) return core::Status::kCapacityExceeded;
     const std::uint64_t seq = ++sequence_;
@@ -90,7 +95,8 @@ class PacketSealer {
     std::memcpy(out + 4, &seq, 8);
     const auto nonce = makeNonce(direction_, seq);
     unsigned long long clen = 0;
-    crypto_aead_chacha20poly1305_ietf_encrypt(out + PacketLayout::kHeader, &clen, payload, size, out, PacketLayout::kHeader, nullptr, nonce.data(), key_.data());
+    crypto_aead_chacha20poly1305_ietf_encrypt(out + PacketLayout::kHeader, &clen, payload, size, out,
+                                              PacketLayout::kHeader, nullptr, nonce.data(), key_.data());
     written = PacketLayout::kHeader + static_cast<std::size_t>(clen);
     return core::Status::kOk;
   }
@@ -100,7 +106,8 @@ class PacketSealer {
   /// The 12-byte IETF nonce: the direction byte, three zero bytes, the 64-bit sequence number.
   /// @param direction the direction
   /// @param seq the sequence number
-  [[nodiscard]] static std::array<std::uint8_t, 12> makeNonce(Direction direction, std::uint64_t seq) noexcept {
+  [[nodiscard]] static std::array<std::uint8_t, 12> makeNonce(Direction direction,
+                                                              std::uint64_t seq) noexcept {
     std::array<std::uint8_t, 12> n{};
     n[0] = static_cast<std::uint8_t>(direction);
     std::memcpy(n.data() + 4, &seq, 8);
@@ -115,11 +122,11 @@ class PacketSealer {
 
 /// What a `PacketOpener` has seen.
 struct OpenerCounters {
-  std::uint64_t accepted = 0;     ///< authentic, new packets
-  std::uint64_t malformed = 0;    ///< wrong size, magic, version or direction
+  std::uint64_t accepted = 0;       ///< authentic, new packets
+  std::uint64_t malformed = 0;      ///< wrong size, magic, version or direction
   std::uint64_t rejected_auth = 0;  ///< failed authentication: forged, corrupted, or under another key
-  std::uint64_t replayed = 0;     ///< authentic but already accepted (duplicates, replays)
-  std::uint64_t too_old = 0;      ///< authentic but older than the replay window
+  std::uint64_t replayed = 0;       ///< authentic but already accepted (duplicates, replays)
+  std::uint64_t too_old = 0;        ///< authentic but older than the replay window
 };
 
 /// The receiving half of one direction: authenticates, decrypts and rejects replays with a sliding
@@ -145,9 +152,10 @@ class PacketOpener {
   /// @param[out] sequence the packet's sequence number
   /// @return `kMalformed`, `kAuthenticationFailed`, `kReplayed` (duplicate or older than the window),
   ///         `kCapacityExceeded` (payload buffer too small); outputs untouched unless `kOk`
-  core::Status open(const std::uint8_t* packet, std::size_t size, std::uint8_t* payload, std::size_t capacity, std::size_t& written, std::uint8_t& kind, std::uint64_t& sequence) noexcept {
-    if (size < PacketLayout::sealedSize(0) || packet[0] != PacketLayout::kMagic || packet[1] != PacketLayout::kVersion ||
-        packet[2] != static_cast<std::uint8_t>(direction_)) {
+  core::Status open(const std::uint8_t* packet, std::size_t size, std::uint8_t* payload, std::size_t capacity,
+                    std::size_t& written, std::uint8_t& kind, std::uint64_t& sequence) noexcept {
+    if (size < PacketLayout::sealedSize(0) || packet[0] != PacketLayout::kMagic ||
+        packet[1] != PacketLayout::kVersion || packet[2] != static_cast<std::uint8_t>(direction_)) {
       ++counters_.malformed;
       return core::Status::kMalformed;
     }
@@ -165,8 +173,9 @@ class PacketOpener {
     }
     const auto nonce = PacketSealer::makeNonce(direction_, seq);
     unsigned long long mlen = 0;
-    if (crypto_aead_chacha20poly1305_ietf_decrypt(payload, &mlen, nullptr, packet + PacketLayout::kHeader, size - PacketLayout::kHeader, packet,
-                                                  PacketLayout::kHeader, nonce.data(), key_.data()) != 0) {
+    if (crypto_aead_chacha20poly1305_ietf_decrypt(payload, &mlen, nullptr, packet + PacketLayout::kHeader,
+                                                  size - PacketLayout::kHeader, packet, PacketLayout::kHeader,
+                                                  nonce.data(), key_.data()) != 0) {
       ++counters_.rejected_auth;
       return core::Status::kAuthenticationFailed;
     }
@@ -206,7 +215,9 @@ class PacketOpener {
   }
   void setBit(std::uint64_t s) noexcept { seen_[(s / 64) % (kWindow / 64)] |= (1ULL << (s % 64)); }
   void clearBit(std::uint64_t s) noexcept { seen_[(s / 64) % (kWindow / 64)] &= ~(1ULL << (s % 64)); }
-  [[nodiscard]] bool testBit(std::uint64_t s) const noexcept { return (seen_[(s / 64) % (kWindow / 64)] >> (s % 64)) & 1ULL; }
+  [[nodiscard]] bool testBit(std::uint64_t s) const noexcept {
+    return (seen_[(s / 64) % (kWindow / 64)] >> (s % 64)) & 1ULL;
+  }
 
   Key key_;
   Direction direction_;

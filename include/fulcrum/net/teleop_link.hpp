@@ -23,8 +23,8 @@ namespace fulcrum::net {
 
 /// Master → slave, once per master cycle.
 struct CommandMessage {
-  std::uint64_t stamp = 0;                             ///< the master's cycle counter (echoed back)
-  double time = 0.0;                                   ///< master clock when sent [s] (a clock both ends share)
+  std::uint64_t stamp = 0;  ///< the master's cycle counter (echoed back)
+  double time = 0.0;        ///< master clock when sent [s] (a clock both ends share)
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< commanded tool-tip position [m]
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< its velocity [m/s]
   double grip = 0.0;                                   ///< jaw command [rad]
@@ -34,12 +34,12 @@ struct CommandMessage {
 
 /// Slave → master, once per slave cycle.
 struct ReportMessage {
-  std::uint64_t echo = 0;                           ///< stamp of the newest command the slave applied
-  double time = 0.0;                                ///< slave clock when measured [s]
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< measured tool force [N]
+  std::uint64_t echo = 0;                              ///< stamp of the newest command the slave applied
+  double time = 0.0;                                   ///< slave clock when measured [s]
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();     ///< measured tool force [N]
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< measured tool-tip position [m]
-  std::uint8_t state = 0;                           ///< the slave's `LinkState`
-  bool estop = false;                               ///< emergency stop active on the slave side
+  std::uint8_t state = 0;                              ///< the slave's `LinkState`
+  bool estop = false;                                  ///< emergency stop active on the slave side
 };
 
 /// Payload kinds in the sealed header.
@@ -55,7 +55,7 @@ struct Wire;
 /// `CommandMessage` on the wire: stamp, time, 3+3 doubles, grip, flags (bit 0 clutch, bit 1 estop).
 template <>
 struct Wire<CommandMessage> {
-  static constexpr std::size_t kSize = 8 + 8 + 48 + 8 + 1;  ///< bytes
+  static constexpr std::size_t kSize = 8 + 8 + 48 + 8 + 1;     ///< bytes
   static constexpr MessageKind kKind = MessageKind::kCommand;  ///< header kind
   /// @param m message
   /// @param out kSize bytes
@@ -80,7 +80,9 @@ struct Wire<CommandMessage> {
     if ((in[72] & ~3U) != 0) return core::Status::kMalformed;
     c.clutch = (in[72] & 1U) != 0;
     c.estop = (in[72] & 2U) != 0;
-    if (!std::isfinite(c.time) || !c.position.allFinite() || !c.velocity.allFinite() || !std::isfinite(c.grip)) return core::Status::kNonFiniteInput;
+    if (!std::isfinite(c.time) || !c.position.allFinite() || !c.velocity.allFinite() ||
+        !std::isfinite(c.grip))
+      return core::Status::kNonFiniteInput;
     m = c;
     return core::Status::kOk;
   }
@@ -89,7 +91,7 @@ struct Wire<CommandMessage> {
 /// `ReportMessage` on the wire: echo, time, 3+3 doubles, state, flags (bit 0 estop).
 template <>
 struct Wire<ReportMessage> {
-  static constexpr std::size_t kSize = 8 + 8 + 48 + 1 + 1;  ///< bytes
+  static constexpr std::size_t kSize = 8 + 8 + 48 + 1 + 1;    ///< bytes
   static constexpr MessageKind kKind = MessageKind::kReport;  ///< header kind
   /// @param m message
   /// @param out kSize bytes
@@ -113,7 +115,8 @@ struct Wire<ReportMessage> {
     r.state = in[64];
     if (r.state > 4 || in[65] > 1) return core::Status::kMalformed;
     r.estop = in[65] != 0;
-    if (!std::isfinite(r.time) || !r.force.allFinite() || !r.position.allFinite()) return core::Status::kNonFiniteInput;
+    if (!std::isfinite(r.time) || !r.force.allFinite() || !r.position.allFinite())
+      return core::Status::kNonFiniteInput;
     m = r;
     return core::Status::kOk;
   }
@@ -121,8 +124,8 @@ struct Wire<ReportMessage> {
 
 /// Content checks at the receiving endpoint.
 struct EndpointOptions {
-  double max_age = 0.5;      ///< a message older than this [s] (by its time field) is stale
-  double max_future = 0.005; ///< a message dated later than now + this [s] is refused (clock skew allowance)
+  double max_age = 0.5;       ///< a message older than this [s] (by its time field) is stale
+  double max_future = 0.005;  ///< a message dated later than now + this [s] is refused (clock skew allowance)
 };
 
 /// What an endpoint has refused beyond the opener's counters.
@@ -139,8 +142,9 @@ struct EndpointCounters {
 template <class Out, class In>
 class LinkEndpoint {
  public:
-  static constexpr std::size_t kSendSize = PacketLayout::sealedSize(Wire<Out>::kSize);    ///< sealed bytes sent
-  static constexpr std::size_t kReceiveSize = PacketLayout::sealedSize(Wire<In>::kSize);  ///< sealed bytes expected
+  static constexpr std::size_t kSendSize = PacketLayout::sealedSize(Wire<Out>::kSize);  ///< sealed bytes sent
+  static constexpr std::size_t kReceiveSize =
+      PacketLayout::sealedSize(Wire<In>::kSize);  ///< sealed bytes expected
 
   /// @param link_key long-term key shared by both ends
   /// @param session session number (fresh per connection)
@@ -150,8 +154,10 @@ class LinkEndpoint {
       : sealer_(deriveDirectionKey(link_key, session, outgoing()), outgoing()),
         opener_(deriveDirectionKey(link_key, session, incoming()), incoming()),
         options_(options) {
-    if (!(options.max_age > 0.0) || !std::isfinite(options.max_age)) throw InvalidInput("max_age", "must be positive and finite");
-    if (!(options.max_future >= 0.0) || !std::isfinite(options.max_future)) throw InvalidInput("max_future", "must be non-negative and finite");
+    if (!(options.max_age > 0.0) || !std::isfinite(options.max_age))
+      throw InvalidInput("max_age", "must be positive and finite");
+    if (!(options.max_future >= 0.0) || !std::isfinite(options.max_future))
+      throw InvalidInput("max_future", "must be non-negative and finite");
   }
 
   /// Seals `m` into `out` (at least `kSendSize` bytes).
@@ -163,7 +169,8 @@ class LinkEndpoint {
   core::Status send(const Out& m, std::uint8_t* out, std::size_t capacity, std::size_t& written) noexcept {
     std::array<std::uint8_t, Wire<Out>::kSize> plain{};
     Wire<Out>::encode(m, plain.data());
-    return sealer_.seal(static_cast<std::uint8_t>(Wire<Out>::kKind), plain.data(), plain.size(), out, capacity, written);
+    return sealer_.seal(static_cast<std::uint8_t>(Wire<Out>::kKind), plain.data(), plain.size(), out,
+                        capacity, written);
   }
 
   /// Opens, authenticates, decodes and checks a received packet.
@@ -235,10 +242,10 @@ using SlaveEndpoint = LinkEndpoint<ReportMessage, CommandMessage>;
 
 /// The link's safety state on either end.
 enum class LinkState : std::uint8_t {
-  kDisengaged = 0,  ///< not teleoperating: the slave holds its position, the master displays no force
-  kEngaged = 1,     ///< fresh packets: the slave follows, the master displays force
-  kHolding = 2,     ///< packets missing for ≤ `hold`: the last command / force is held
-  kFrozen = 3,      ///< silence beyond `hold`: the slave holds where it is, the master force fades to zero
+  kDisengaged = 0,     ///< not teleoperating: the slave holds its position, the master displays no force
+  kEngaged = 1,        ///< fresh packets: the slave follows, the master displays force
+  kHolding = 2,        ///< packets missing for ≤ `hold`: the last command / force is held
+  kFrozen = 3,         ///< silence beyond `hold`: the slave holds where it is, the master force fades to zero
   kEmergencyStop = 4,  ///< latched until the stop is released and the operator re-clutches
 };
 
@@ -246,7 +253,7 @@ enum class LinkState : std::uint8_t {
 struct WatchdogOptions {
   double period = 1e-3;  ///< the expected packet period [s]; silence beyond 1.5 periods is `kHolding`
   double hold = 0.010;   ///< hold the last command this long [s]
-  double fade = 0.075;   ///< then fade the master force to zero over this long [s] (50–100 ms) and disengage
+  double fade = 0.075;  ///< then fade the master force to zero over this long [s] (50–100 ms) and disengage
 };
 
 /// The watchdog tiers. Feed it every authentic, fresh packet (`packet`) and the clutch and stop
@@ -258,8 +265,10 @@ class LinkWatchdog {
   /// @param options timing
   /// @throws InvalidInput for non-positive times, or a fade outside [50, 100] ms
   explicit LinkWatchdog(WatchdogOptions options = {}) : options_(options) {
-    if (!(options.period > 0.0) || !(options.hold > 0.0) || !std::isfinite(options.hold)) throw InvalidInput("watchdog", "period and hold must be positive");
-    if (!(options.fade >= 0.05 && options.fade <= 0.1)) throw InvalidInput("fade", "must be within [0.05, 0.1] s");
+    if (!(options.period > 0.0) || !(options.hold > 0.0) || !std::isfinite(options.hold))
+      throw InvalidInput("watchdog", "period and hold must be positive");
+    if (!(options.fade >= 0.05 && options.fade <= 0.1))
+      throw InvalidInput("fade", "must be within [0.05, 0.1] s");
   }
 
   /// An authentic, fresh packet arrived at `now`.
@@ -329,13 +338,18 @@ class LinkWatchdog {
   [[nodiscard]] double forceScale() const noexcept {
     switch (state_) {
       case LinkState::kEngaged:
-      case LinkState::kHolding: return 1.0;
-      case LinkState::kFrozen: return std::clamp(1.0 - (now_ - frozen_at_) / options_.fade, 0.0, 1.0);
-      default: return 0.0;
+      case LinkState::kHolding:
+        return 1.0;
+      case LinkState::kFrozen:
+        return std::clamp(1.0 - (now_ - frozen_at_) / options_.fade, 0.0, 1.0);
+      default:
+        return 0.0;
     }
   }
   /// True when the slave should follow commands (engaged or holding).
-  [[nodiscard]] bool following() const noexcept { return state_ == LinkState::kEngaged || state_ == LinkState::kHolding; }
+  [[nodiscard]] bool following() const noexcept {
+    return state_ == LinkState::kEngaged || state_ == LinkState::kHolding;
+  }
   /// The state after the last `update`.
   [[nodiscard]] LinkState state() const noexcept { return state_; }
   /// The options.
@@ -358,7 +372,8 @@ class SlaveSetpoint {
   /// @param command the newest command position [m]
   /// @param measured the slave's measured position [m]
   /// @return the position to servo to [m]
-  const Eigen::Vector3d& update(bool following, const Eigen::Vector3d& command, const Eigen::Vector3d& measured) noexcept {
+  const Eigen::Vector3d& update(bool following, const Eigen::Vector3d& command,
+                                const Eigen::Vector3d& measured) noexcept {
     if (following) {
       if (command.allFinite()) setpoint_ = command;
       holding_ = false;

@@ -70,7 +70,8 @@ class UdpSocket {
   /// @param[out] size bytes received
   /// @param[out] from_port the sender's port (optional)
   /// @return `kNotReady` when nothing is waiting
-  core::Status receive(std::uint8_t* out, std::size_t capacity, std::size_t& size, std::uint16_t* from_port = nullptr) noexcept {
+  core::Status receive(std::uint8_t* out, std::size_t capacity, std::size_t& size,
+                       std::uint16_t* from_port = nullptr) noexcept {
     sockaddr_in a{};
     socklen_t len = sizeof a;
     const ssize_t n = ::recvfrom(fd_, out, capacity, MSG_TRUNC, reinterpret_cast<sockaddr*>(&a), &len);
@@ -129,10 +130,16 @@ class UdpRelay {
   /// @param to_master impairments slave → master
   /// @param master_side_port the port the master sends to (0: any)
   /// @param slave_side_port the port the slave sends to (0: any)
-  UdpRelay(std::uint16_t master_port, std::uint16_t slave_port, const haptics::ChannelOptions& to_slave, const haptics::ChannelOptions& to_master,
-           std::uint16_t master_side_port = 0, std::uint16_t slave_side_port = 0)
-      : master_port_(master_port), slave_port_(slave_port), from_master_(master_side_port), from_slave_(slave_side_port),
-        to_slave_(to_slave), to_master_(to_master), start_(std::chrono::steady_clock::now()) {}
+  UdpRelay(std::uint16_t master_port, std::uint16_t slave_port, const haptics::ChannelOptions& to_slave,
+           const haptics::ChannelOptions& to_master, std::uint16_t master_side_port = 0,
+           std::uint16_t slave_side_port = 0)
+      : master_port_(master_port),
+        slave_port_(slave_port),
+        from_master_(master_side_port),
+        from_slave_(slave_side_port),
+        to_slave_(to_slave),
+        to_master_(to_master),
+        start_(std::chrono::steady_clock::now()) {}
 
   /// The port the master sends to.
   [[nodiscard]] std::uint16_t masterSidePort() const noexcept { return from_master_.port(); }
@@ -188,7 +195,9 @@ class UdpRelay {
     while (to_master_.receive(t2, d)) (void)from_master_.sendTo(d.bytes.data(), d.size, master_port_);
   }
   /// What was forwarded (read it after `run` returned).
-  [[nodiscard]] RelayStats stats() const noexcept { return {to_slave_.stats(), to_master_.stats(), oversized_}; }
+  [[nodiscard]] RelayStats stats() const noexcept {
+    return {to_slave_.stats(), to_master_.stats(), oversized_};
+  }
 
  private:
   std::uint16_t master_port_, slave_port_;
