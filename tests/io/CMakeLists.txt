@@ -1,0 +1,2 @@
+fulcrum_add_test_module(io
+  test_demonstration.cpp)
