@@ -1,0 +1,176 @@
+/// @file
+/// A synthetic demonstration generator with known ground truth, for testing the learning-by-
+/// demonstration pipeline ([Paper] §3.1.1): two arms moving by minimum-jerk laws between dwells —
+/// straight moves, planar arcs, one non-planar helix — with gripper toggles during dwells, white
+/// noise and a 9 Hz tremor, sampled at any rate. Setup-time code.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <numbers>
+#include <random>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "fulcrum/core/invalid_input.hpp"
+#include "fulcrum/io/demonstration.hpp"
+#include "fulcrum/skill/events.hpp"
+
+namespace fulcrum::skill {
+
+/// What a stretch of a synthetic demonstration is.
+enum class SyntheticSegment : std::uint8_t {
+  kDwell,      ///< the tool holds still (noise and tremor only)
+  kLinear,     ///< a straight minimum-jerk move
+  kPlanarArc,  ///< a circular arc in a tilted plane, minimum-jerk along it
+  kHelix,      ///< a helix (not planar), minimum-jerk along it
+};
+
+/// Generator settings.
+struct SyntheticOptions {
+  double rate = 100.0;      ///< samples per second (30–1000)
+  double noise = 0.1e-3;    ///< white position noise, standard deviation per axis [m]
+  double tremor = 0.3e-3;   ///< tremor amplitude along a random direction per arm [m]
+  double tremor_hz = 9.0;   ///< tremor frequency [Hz]
+  double jaw_noise = 0.01;  ///< jaw noise, standard deviation [rad]
+  std::uint64_t seed = 1;   ///< noise, tremor phase and direction
+};
+
+/// The ground truth of one arm.
+struct SyntheticTruth {
+  /// The dwells: the dwell definition (`detectDwells`, default options) applied to the noise-free path,
+  /// i.e. each scheduled hold extended by the ends of the neighbouring moves that stay within the radius.
+  std::vector<SampleRange> dwells;
+  std::vector<std::size_t> gripper_close;  ///< first sample of each close (noise-free jaw below 0.3 rad)
+  std::vector<std::size_t> gripper_open;   ///< first sample of each open (noise-free jaw above 0.4 rad)
+  /// The schedule: each stretch's kind and sample range, in order.
+  std::vector<std::pair<SyntheticSegment, SampleRange>> segments;
+};
+
+/// A generated demonstration with its truth, per arm in the same order.
+struct SyntheticDemonstration {
+  io::Demonstration demo;             ///< "left" and "right"
+  std::vector<SyntheticTruth> truth;  ///< per arm
+};
+
+/// Generates a knot-tying-like demonstration (about 14 s): per arm, holds of 0.5–0.8 s between a
+/// straight move, a planar three-quarter arc, another straight move and (right arm) a two-turn helix
+/// or (left arm) a second planar arc; the gripper closes in the second hold (the thread pickup) and
+/// opens in the fourth; the jaw ramps in 50 ms between 0.8 (open) and 0.1 rad (closed).
+/// @param options rate, noise, tremor, seed
+/// @throws InvalidInput for a rate outside [10, 10000] Hz or negative noise
+[[nodiscard]] inline SyntheticDemonstration makeSyntheticDemonstration(const SyntheticOptions& options = {}) {
+  if (!(options.rate >= 10.0 && options.rate <= 1e4))
+    throw InvalidInput("rate", "must lie in [10, 10000] Hz");
+  if (!(options.noise >= 0.0) || !(options.tremor >= 0.0) || !(options.jaw_noise >= 0.0))
+    throw InvalidInput("noise", "must be non-negative");
+  constexpr double kPi = std::numbers::pi;
+  struct Step {
+    SyntheticSegment kind;
+    double duration;
+    Eigen::Vector3d target;  // linear: end point; arc: centre offset from start; helix: axis offset
+    bool toggle_jaw = false;
+  };
+  SyntheticDemonstration out;
+  std::mt19937_64 rng(options.seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const double dt = 1.0 / options.rate;
+  for (int arm = 0; arm < 2; ++arm) {
+    const double side = arm == 0 ? -1.0 : 1.0;
+    const std::vector<Step> plan = {
+        {SyntheticSegment::kDwell, 0.8, {}},
+        {SyntheticSegment::kLinear, 1.2, Eigen::Vector3d(0.03 * side, 0.02, -0.015)},
+        {SyntheticSegment::kDwell, 0.7, {}, true},  // the pickup: close
+        {SyntheticSegment::kPlanarArc, 2.0, Eigen::Vector3d(0.0, 0.015, 0.0)},
+        {SyntheticSegment::kDwell, 0.6, {}},
+        {SyntheticSegment::kLinear, 1.0, Eigen::Vector3d(-0.02 * side, -0.01, 0.02)},
+        {SyntheticSegment::kDwell, 0.7, {}, true},  // release: open
+        {arm == 1 ? SyntheticSegment::kHelix : SyntheticSegment::kPlanarArc, 3.0,
+         Eigen::Vector3d(0.0, -0.012, 0.0)},
+        {SyntheticSegment::kDwell, 0.8, {}},
+    };
+    // The noise-free path, sample by sample.
+    io::ArmTrack track;
+    track.name = arm == 0 ? "left" : "right";
+    SyntheticTruth truth;
+    std::vector<Eigen::Vector3d> clean;
+    std::vector<double> jaw_clean;
+    Eigen::Vector3d p(0.05 * side, 0.0, 0.10);
+    double t0 = 0.0, jaw = 0.8, jaw_target = 0.8, jaw_switch = -1.0;
+    const Eigen::Vector3d plane_normal =
+        Eigen::Vector3d(0.3 * side, 0.2, 1.0).normalized();  // tilted plane of the arcs
+    for (const Step& s : plan) {
+      const std::size_t first = clean.size();
+      const Eigen::Vector3d start = p;
+      // Arc geometry: centre, radius vector, in-plane perpendicular.
+      const Eigen::Vector3d centre = start + (s.target - s.target.dot(plane_normal) * plane_normal);
+      const Eigen::Vector3d r0 = start - centre, r1 = plane_normal.cross(r0);
+      if (s.toggle_jaw) {
+        jaw_target = jaw_target > 0.45 ? 0.1 : 0.8;
+        jaw_switch = t0 + 0.5 * s.duration;
+      }
+      for (double t = static_cast<double>(clean.size()) * dt; t < t0 + s.duration - 1e-12;
+           t = static_cast<double>(clean.size()) * dt) {
+        const double tau = (t - t0) / s.duration, m = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+        switch (s.kind) {
+          case SyntheticSegment::kDwell:
+            p = start;
+            break;
+          case SyntheticSegment::kLinear:
+            p = start + m * s.target;
+            break;
+          case SyntheticSegment::kPlanarArc: {
+            const double a = 1.5 * kPi * m;
+            p = centre + std::cos(a) * r0 + std::sin(a) * r1;
+            break;
+          }
+          case SyntheticSegment::kHelix: {
+            const double a = 4.0 * kPi * m;
+            p = centre + std::cos(a) * r0 + std::sin(a) * r1 + 0.01 * m * plane_normal;
+            break;
+          }
+        }
+        if (jaw_switch >= 0.0 && t >= jaw_switch) {
+          const double ramp = std::min(1.0, (t - jaw_switch) / 0.05);
+          const double from = jaw_target > 0.45 ? 0.1 : 0.8;
+          jaw = from + ramp * (jaw_target - from);
+          if (ramp >= 1.0) jaw_switch = -1.0;
+        }
+        clean.push_back(p);
+        jaw_clean.push_back(jaw);
+        track.time.push_back(t);
+      }
+      // The arc and helix end where they end; the next step starts there.
+      truth.segments.push_back({s.kind, {first, clean.size()}});
+      t0 += s.duration;
+    }
+    truth.dwells = detectDwells(track.time, clean);
+    for (std::size_t i = 1; i < jaw_clean.size(); ++i) {
+      if (jaw_clean[i] < 0.3 && jaw_clean[i - 1] >= 0.3) truth.gripper_close.push_back(i);
+      if (jaw_clean[i] > 0.4 && jaw_clean[i - 1] <= 0.4) truth.gripper_open.push_back(i);
+    }
+    // Noise and tremor.
+    const Eigen::Vector3d tremor_dir = Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized();
+    const double phase = 2.0 * kPi * uni(rng);
+    for (std::size_t i = 0; i < clean.size(); ++i) {
+      const double t = track.time[i];
+      track.position.push_back(
+          clean[i] + options.noise * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)) +
+          options.tremor * std::sin(2.0 * kPi * options.tremor_hz * t + phase) * tremor_dir);
+      track.orientation.push_back(Eigen::Quaterniond::Identity());
+      track.jaw.push_back(jaw_clean[i] + options.jaw_noise * gauss(rng));
+    }
+    out.demo.arms.push_back(std::move(track));
+    out.truth.push_back(std::move(truth));
+  }
+  return out;
+}
+
+}  // namespace fulcrum::skill

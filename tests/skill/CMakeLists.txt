@@ -1,0 +1,2 @@
+fulcrum_add_test_module(skill
+  test_events.cpp)
