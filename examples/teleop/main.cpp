@@ -55,6 +55,17 @@ struct StateLog {
     if (!flap && (s != last || changes.empty())) changes.emplace_back(t, s);
     last = s;
   }
+  // True when the log went frozen → disengaged → engaged: the outage ran through the tiers and the
+  // re-clutch re-engaged.
+  [[nodiscard]] bool recovered() const {
+    int stage = 0;
+    const net::LinkState order[] = {net::LinkState::kFrozen, net::LinkState::kDisengaged,
+                                    net::LinkState::kEngaged};
+    for (const auto& change : changes) {
+      if (stage < 3 && change.second == order[stage]) ++stage;
+    }
+    return stage == 3;
+  }
   void print() const {
     static const char* names[] = {"disengaged", "engaged", "holding", "frozen", "e-stop"};
     std::printf("%s:", who);
@@ -123,13 +134,7 @@ int runSlave(net::UdpSocket& socket, std::uint16_t relay_port, double seconds) {
       static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.rejected_auth),
       static_cast<unsigned long long>(c.replayed), static_cast<unsigned long long>(c.too_old),
       static_cast<unsigned long long>(c.malformed), static_cast<unsigned long long>(link.counters().stale));
-  // Frozen and disengaged from the outage, engaged again after the re-clutch.
-  bool froze = false, reengaged = false;
-  for (const auto& [t, s] : log.changes) {
-    froze = froze || s == net::LinkState::kFrozen;
-    reengaged = reengaged || (froze && s == net::LinkState::kEngaged);
-  }
-  return froze && reengaged ? 0 : 1;
+  return log.recovered() ? 0 : 1;
 }
 
 // The master's local model: the 1000 N/m tissue as identified (5 % low), along −z.
@@ -153,7 +158,8 @@ int runMaster(net::UdpSocket& socket, std::uint16_t relay_port, double seconds) 
   for (long k = 0; now() < seconds; ++k) {
     const double t = now();
     // The operator: clutch pressed from the start, released at 1.6 s, pressed again at 1.8 s.
-    watchdog.clutch(!(t >= 1.6 && t < 1.8));
+    const bool clutch = !(t >= 1.6 && t < 1.8);
+    watchdog.clutch(clutch);
     std::array<std::uint8_t, 256> in{};
     std::size_t n = 0;
     while (socket.receive(in.data(), in.size(), n) == core::Status::kOk) {
@@ -177,7 +183,7 @@ int runMaster(net::UdpSocket& socket, std::uint16_t relay_port, double seconds) 
     c.time = t;
     c.position = Eigen::Vector3d(0, 0, z);
     c.velocity = Eigen::Vector3d(0, 0, vz);
-    c.clutch = !(t >= 1.6 && t < 1.8);
+    c.clutch = clutch;
     std::array<std::uint8_t, 256> out{};
     if (link.send(c, out.data(), out.size(), n) == core::Status::kOk)
       (void)socket.sendTo(out.data(), n, relay_port);
@@ -190,13 +196,7 @@ int runMaster(net::UdpSocket& socket, std::uint16_t relay_port, double seconds) 
       "master: accepted %llu reports, rejected %llu auth, %llu replayed; peak displayed force %.2f N\n",
       static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.rejected_auth),
       static_cast<unsigned long long>(c.replayed), max_force);
-  bool froze = false, disengaged = false, reengaged = false;
-  for (const auto& [t, s] : log.changes) {
-    froze = froze || s == net::LinkState::kFrozen;
-    disengaged = disengaged || (froze && s == net::LinkState::kDisengaged);
-    reengaged = reengaged || (disengaged && s == net::LinkState::kEngaged);
-  }
-  return froze && disengaged && reengaged && c.accepted > 0 ? 0 : 1;
+  return log.recovered() && c.accepted > 0 ? 0 : 1;
 }
 
 }  // namespace
