@@ -124,8 +124,8 @@ TEST(RelayTest, HundredThousandPacketsWithAttacks) {
   EXPECT_EQ(duplicates_accepted, 0U);  // no stamp accepted twice (duplicates, replays)
   EXPECT_EQ(oc.accepted, unique);
   // Every authentic packet the relay delivered was accepted once; the rest is accounted for.
-  EXPECT_EQ(oc.accepted + oc.rejected_auth + oc.replayed + oc.too_old + oc.malformed + slave.wrongSize() +
-                slave.counters().invalid_content,
+  EXPECT_EQ(oc.accepted + oc.rejected_auth + oc.replayed + oc.too_old + oc.malformed +
+                slave.counters().wrong_size + slave.counters().invalid_content,
             received);
   // Most packets got through (5 % loss each, plus a little kernel loss at most).
   EXPECT_GT(unique, kPackets * 90 / 100);

@@ -139,7 +139,7 @@ TEST(SecureChannelTest, ForgeriesReplaysAndOldPacketsAreCounted) {
   EXPECT_EQ(c.replayed, 500U);
   EXPECT_EQ(c.too_old, 100U);
   EXPECT_EQ(c.rejected_auth, 1000U);
-  EXPECT_EQ(slave.wrongSize(), 1U);
+  EXPECT_EQ(slave.counters().wrong_size, 1U);
 }
 
 TEST(SecureChannelTest, ContentIsChecked) {

@@ -209,7 +209,6 @@ class KelvinVoigtModel {
     theta_(0) = std::max(theta_(0), 0.0);
     theta_(1) = std::max(theta_(1), 0.0);
   }
-  [[nodiscard]] double stiffness() const noexcept { return theta_(0); }
 
  private:
   Eigen::Vector2d theta_;
@@ -233,7 +232,6 @@ class AxialIncisionModel {
     f(0) = force.z();
     return core::Status::kOk;
   }
-  [[nodiscard]] const IncisionForcePredictor& predictor() const noexcept { return predictor_; }
 
  private:
   IncisionForcePredictor predictor_;

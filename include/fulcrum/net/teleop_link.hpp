@@ -133,6 +133,7 @@ struct EndpointCounters {
   std::uint64_t invalid_content = 0;  ///< authentic but malformed or non-finite content
   std::uint64_t stale = 0;            ///< authentic but older than `max_age`
   std::uint64_t future = 0;           ///< authentic but dated in the future
+  std::uint64_t wrong_size = 0;       ///< not opened: the wrong length for this endpoint's messages
 };
 
 /// One end of the link: seals `Out` messages and opens `In` messages (typed, checked). Setup
@@ -182,7 +183,7 @@ class LinkEndpoint {
   ///         `kStale` (older than max_age), `kInvalidArgument` (from the future)
   core::Status receive(const std::uint8_t* packet, std::size_t size, double now, In& m) noexcept {
     if (size != kReceiveSize) {
-      ++wrong_size_;  // not opened: the length alone says it is not ours
+      ++counters_.wrong_size;  // not opened: the length alone says it is not ours
       return core::Status::kMalformed;
     }
     std::array<std::uint8_t, Wire<In>::kSize> plain{};
@@ -215,10 +216,8 @@ class LinkEndpoint {
 
   /// The opener's counters (accepted, malformed, authentication failures, replays).
   [[nodiscard]] const OpenerCounters& openerCounters() const noexcept { return opener_.counters(); }
-  /// Content refusals.
+  /// Refusals beyond the opener's: content, age, length.
   [[nodiscard]] const EndpointCounters& counters() const noexcept { return counters_; }
-  /// Packets of the wrong length (not opened).
-  [[nodiscard]] std::uint64_t wrongSize() const noexcept { return wrong_size_; }
 
  private:
   static constexpr Direction outgoing() noexcept {
@@ -232,7 +231,6 @@ class LinkEndpoint {
   PacketOpener opener_;
   EndpointOptions options_;
   EndpointCounters counters_;
-  std::uint64_t wrong_size_ = 0;
 };
 
 /// The master's end: sends commands, receives reports.
