@@ -1,2 +1,6 @@
 fulcrum_add_test_module(skill
-  test_events.cpp)
+  test_events.cpp
+  test_smoothing.cpp
+  test_segmenter.cpp
+  test_knowledge.cpp)
+target_compile_definitions(fulcrum_test_skill PRIVATE FULCRUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -30,6 +30,8 @@ enum class SyntheticSegment : std::uint8_t {
   kLinear,     ///< a straight minimum-jerk move
   kPlanarArc,  ///< a circular arc in a tilted plane, minimum-jerk along it
   kHelix,      ///< a helix (not planar), minimum-jerk along it
+  kPress,      ///< a straight minimum-jerk move pressing with a force (`press_force`)
+  kFollow,     ///< the left arm's last arc, mapped (right arm, `RightLast::kFollow`)
 };
 
 /// Generator settings.
@@ -40,6 +42,19 @@ struct SyntheticOptions {
   double tremor_hz = 9.0;   ///< tremor frequency [Hz]
   double jaw_noise = 0.01;  ///< jaw noise, standard deviation [rad]
   std::uint64_t seed = 1;   ///< noise, tremor phase and direction
+  /// The right arm's last move: a two-turn helix (not planar; kHelix), a planar arc (kPlanarArc), or
+  /// the left arm's last arc mapped by `follow_scale`·`follow_rotation` (kFollow: a synchronized
+  /// tasklet, same times as the left's).
+  enum class RightLast : std::uint8_t { kHelix, kPlanarArc, kFollow } right_last = RightLast::kHelix;
+  double follow_scale = 0.8;                                      ///< kFollow: scale
+  Eigen::Matrix3d follow_rotation = Eigen::Matrix3d::Identity();  ///< kFollow: rotation
+  /// Peak tip force during each arm's second straight move (a press along −z, sin² in time) [N];
+  /// 0: the recording has no force column.
+  double press_force = 1.5;
+  double force_noise = 0.03;  ///< force noise, standard deviation per axis [N]
+  /// The tool's orientation throughout (default: z pointing down, into the body, as an instrument
+  /// entering through a port above the site).
+  Eigen::Quaterniond tip_orientation = Eigen::Quaterniond(0.0, 1.0, 0.0, 0.0);
 };
 
 /// The ground truth of one arm.
@@ -60,9 +75,11 @@ struct SyntheticDemonstration {
 };
 
 /// Generates a knot-tying-like demonstration (about 14 s): per arm, holds of 0.5–0.8 s between a
-/// straight move, a planar three-quarter arc, another straight move and (right arm) a two-turn helix
-/// or (left arm) a second planar arc; the gripper closes in the second hold (the thread pickup) and
-/// opens in the fourth; the jaw ramps in 50 ms between 0.8 (open) and 0.1 rad (closed).
+/// straight move, a planar three-quarter arc, a pressing straight move (force `press_force` along −z;
+/// a plain move when 0) and a last move: (left arm) a second planar arc, (right arm) as
+/// `right_last` says; the gripper closes in the second hold (the thread pickup) and opens in the
+/// fourth; the jaw ramps in 50 ms between 0.8 (open) and 0.1 rad (closed). Both arms share one
+/// schedule, so the right arm's kFollow move runs at the same times as the left's last arc.
 /// @param options rate, noise, tremor, seed
 /// @throws InvalidInput for a rate outside [10, 10000] Hz or negative noise
 [[nodiscard]] inline SyntheticDemonstration makeSyntheticDemonstration(const SyntheticOptions& options = {}) {
@@ -82,6 +99,7 @@ struct SyntheticDemonstration {
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   const double dt = 1.0 / options.rate;
+  std::vector<Eigen::Vector3d> left_clean;  // the left arm's noise-free path (for kFollow)
   for (int arm = 0; arm < 2; ++arm) {
     const double side = arm == 0 ? -1.0 : 1.0;
     const std::vector<Step> plan = {
@@ -90,10 +108,14 @@ struct SyntheticDemonstration {
         {SyntheticSegment::kDwell, 0.7, {}, true},  // the pickup: close
         {SyntheticSegment::kPlanarArc, 2.0, Eigen::Vector3d(0.0, 0.015, 0.0)},
         {SyntheticSegment::kDwell, 0.6, {}},
-        {SyntheticSegment::kLinear, 1.0, Eigen::Vector3d(-0.02 * side, -0.01, 0.02)},
+        {options.press_force > 0.0 ? SyntheticSegment::kPress : SyntheticSegment::kLinear, 1.0,
+         Eigen::Vector3d(-0.02 * side, -0.01, 0.02)},
         {SyntheticSegment::kDwell, 0.7, {}, true},  // release: open
-        {arm == 1 ? SyntheticSegment::kHelix : SyntheticSegment::kPlanarArc, 3.0,
-         Eigen::Vector3d(0.0, -0.012, 0.0)},
+        {arm == 0 || options.right_last == SyntheticOptions::RightLast::kPlanarArc
+             ? SyntheticSegment::kPlanarArc
+         : options.right_last == SyntheticOptions::RightLast::kHelix ? SyntheticSegment::kHelix
+                                                                     : SyntheticSegment::kFollow,
+         3.0, Eigen::Vector3d(0.0, -0.012, 0.0)},
         {SyntheticSegment::kDwell, 0.8, {}},
     };
     // The noise-free path, sample by sample.
@@ -102,7 +124,8 @@ struct SyntheticDemonstration {
     SyntheticTruth truth;
     std::vector<Eigen::Vector3d> clean;
     std::vector<double> jaw_clean;
-    Eigen::Vector3d p(0.05 * side, 0.0, 0.10);
+    std::vector<double> press;  // force magnitude per sample [N]
+    Eigen::Vector3d p(0.03 * side, 0.0, 0.10);
     double t0 = 0.0, jaw = 0.8, jaw_target = 0.8, jaw_switch = -1.0;
     const Eigen::Vector3d plane_normal =
         Eigen::Vector3d(0.3 * side, 0.2, 1.0).normalized();  // tilted plane of the arcs
@@ -119,13 +142,22 @@ struct SyntheticDemonstration {
       for (double t = static_cast<double>(clean.size()) * dt; t < t0 + s.duration - 1e-12;
            t = static_cast<double>(clean.size()) * dt) {
         const double tau = (t - t0) / s.duration, m = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+        double f = 0.0;
         switch (s.kind) {
           case SyntheticSegment::kDwell:
             p = start;
             break;
+          case SyntheticSegment::kPress:
+            f = options.press_force * std::pow(std::sin(kPi * tau), 2);
+            [[fallthrough]];
           case SyntheticSegment::kLinear:
             p = start + m * s.target;
             break;
+          case SyntheticSegment::kFollow: {  // the left arm's path over the same samples, mapped
+            const std::size_t k = clean.size();
+            p = start + options.follow_scale * options.follow_rotation * (left_clean[k] - left_clean[first]);
+            break;
+          }
           case SyntheticSegment::kPlanarArc: {
             const double a = 1.5 * kPi * m;
             p = centre + std::cos(a) * r0 + std::sin(a) * r1;
@@ -144,6 +176,7 @@ struct SyntheticDemonstration {
           if (ramp >= 1.0) jaw_switch = -1.0;
         }
         clean.push_back(p);
+        press.push_back(f);
         jaw_clean.push_back(jaw);
         track.time.push_back(t);
       }
@@ -164,9 +197,14 @@ struct SyntheticDemonstration {
       track.position.push_back(
           clean[i] + options.noise * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)) +
           options.tremor * std::sin(2.0 * kPi * options.tremor_hz * t + phase) * tremor_dir);
-      track.orientation.push_back(Eigen::Quaterniond::Identity());
+      track.orientation.push_back(options.tip_orientation);
       track.jaw.push_back(jaw_clean[i] + options.jaw_noise * gauss(rng));
+      if (options.press_force > 0.0) {
+        track.force.push_back(Eigen::Vector3d(0.0, 0.0, -press[i]) +
+                              options.force_noise * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)));
+      }
     }
+    if (arm == 0) left_clean = clean;
     out.demo.arms.push_back(std::move(track));
     out.truth.push_back(std::move(truth));
   }

@@ -1,0 +1,356 @@
+/// @file
+/// The knowledge base of [Paper] §3.1.1: a general part (the executors — which trajectory primitive
+/// carries out each tasklet kind — and their time scaling limits) and a task-specific part (the task
+/// definition and the parameters extracted from a demonstration, stored relative to an object of the
+/// environment, so that they follow the object into a new environment). `learn` builds one from a
+/// demonstration; `toJson` / `parseKnowledgeBase` save and load it as a versioned JSON file whose
+/// numbers round-trip bit for bit. Setup-time code.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include "fulcrum/core/invalid_input.hpp"
+#include "fulcrum/io/demonstration.hpp"
+#include "fulcrum/skill/extraction.hpp"
+#include "fulcrum/skill/segmenter.hpp"
+#include "fulcrum/task/task.hpp"
+#include "fulcrum/task/task_file.hpp"
+#include "fulcrum/trajectory/linear_motion.hpp"
+
+namespace fulcrum::skill {
+
+/// An environment: named object poses (world ← object) and spherical obstacles.
+struct Environment {
+  std::map<std::string, Eigen::Isometry3d> objects;  ///< e.g. "site" → its pose
+  /// A sphere the instruments must keep out of (world coordinates).
+  struct Sphere {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< [m]
+    double radius = 0.0;                               ///< [m]
+  };
+  std::vector<Sphere> obstacles;  ///< obstacles (2D primitives are re-targeted around them)
+};
+
+/// The general part: how every tasklet kind is executed.
+struct GeneralKnowledge {
+  /// Limits of every primitive's time scaling (rest-to-rest, jerk-limited).
+  trajectory::CartesianLimits<double> limits{0.1, 0.5, 5.0, 1.0, 5.0, 50.0};
+  double force_factor = 1.5;         ///< force tasklets stop at this × the demonstrated peak force
+  double min_force_threshold = 0.5;  ///< … but never below this [N]
+  double rate = 1000.0;              ///< instantiated trajectories are sampled at this [Hz]
+  double blend = 0.2;                ///< joins between tasklets are blended over this [s]
+  /// Every tasklet ends with a hold of this length, in which the gripper moves to the next tasklet's
+  /// state (the demonstrations' dwells) [s].
+  double hold = 0.3;
+};
+
+/// A knowledge base.
+struct KnowledgeBase {
+  GeneralKnowledge general;           ///< executors and time scaling
+  task::Task task;                    ///< the task definition
+  std::string anchor = "site";        ///< the environment object the parameters are relative to
+  std::vector<Primitive> primitives;  ///< per tasklet, in the anchor's coordinates
+};
+
+/// Result of `learn`.
+struct LearnResult {
+  bool ok = false;                  ///< the demonstration was accepted and every primitive extracted
+  std::string reason;               ///< why not
+  SegmentationResult segmentation;  ///< the automaton's output
+  ExtractionResult extraction;      ///< the extraction's output (world coordinates)
+  KnowledgeBase knowledge;          ///< when ok
+};
+
+/// Learns a task from a demonstration: segmentation by the task's automaton, extraction per kind,
+/// and the parameters stored relative to `anchor` of the demonstration's environment.
+/// @param task the task definition
+/// @param demo the demonstration (one arm per track)
+/// @param environment the demonstration's environment (must contain `anchor`)
+/// @param anchor the object the parameters are relative to
+/// @param segmenter thresholds of the automaton
+/// @param extraction fits and thresholds
+/// @param general the executors' settings stored with the result
+/// @throws InvalidInput for an invalid task or a missing anchor (a rejected demonstration is reported
+///         in the result, not thrown)
+[[nodiscard]] inline LearnResult learn(const task::Task& task, const io::Demonstration& demo,
+                                       const Environment& environment, const std::string& anchor = "site",
+                                       const SegmenterOptions& segmenter = {},
+                                       const ExtractionOptions& extraction = {},
+                                       const GeneralKnowledge& general = {}) {
+  const auto a = environment.objects.find(anchor);
+  if (a == environment.objects.end())
+    throw InvalidInput("anchor '" + anchor + "'", "is not an object of the environment");
+  LearnResult r;
+  r.segmentation = TaskAutomaton(task).run(demo, segmenter);
+  if (!r.segmentation.accepted) {
+    r.reason = "demonstration rejected: " + r.segmentation.reason;
+    return r;
+  }
+  r.extraction = extractPrimitives(demo, r.segmentation, task, extraction);
+  if (!r.extraction.accepted) {
+    r.reason = "extraction rejected " + r.extraction.rejections.front();
+    return r;
+  }
+  r.knowledge.general = general;
+  r.knowledge.task = task;
+  r.knowledge.anchor = anchor;
+  const Eigen::Isometry3d to_anchor = a->second.inverse();
+  for (const Primitive& p : r.extraction.primitives)
+    r.knowledge.primitives.push_back(p.transformed(to_anchor));
+  r.ok = true;
+  return r;
+}
+
+namespace detail {
+
+inline nlohmann::json vec(const Eigen::Vector3d& v) {
+  return nlohmann::json::array({v.x(), v.y(), v.z()});
+}
+inline nlohmann::json mat(const Eigen::Matrix3d& m) {
+  nlohmann::json j = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) j.push_back(m(r, c));
+  return j;
+}
+inline nlohmann::json pose(const Eigen::Isometry3d& T) {
+  return {{"R", mat(T.linear())}, {"p", vec(T.translation())}};
+}
+
+/// Reads KB fields with errors that name the file and the field's path.
+class KbReader {
+ public:
+  explicit KbReader(std::string source) : source_(std::move(source)) {}
+  [[noreturn]] void fail(const std::string& path, const std::string& why) const {
+    throw InvalidInput(source_ + ": " + path, why);
+  }
+  const nlohmann::json& at(const nlohmann::json& j, const char* key, const std::string& path) const {
+    if (!j.is_object() || !j.contains(key)) fail(path + "." + key, "missing");
+    return j.at(key);
+  }
+  double number(const nlohmann::json& j, const std::string& path) const {
+    if (!j.is_number()) fail(path, "expected a number");
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) fail(path, "not finite");
+    return v;
+  }
+  std::string string(const nlohmann::json& j, const std::string& path) const {
+    if (!j.is_string()) fail(path, "expected a string");
+    return j.get<std::string>();
+  }
+  Eigen::Vector3d vec(const nlohmann::json& j, const std::string& path) const {
+    if (!j.is_array() || j.size() != 3) fail(path, "expected 3 numbers");
+    return {number(j[0], path + "[0]"), number(j[1], path + "[1]"), number(j[2], path + "[2]")};
+  }
+  Eigen::Matrix3d mat(const nlohmann::json& j, const std::string& path) const {
+    if (!j.is_array() || j.size() != 9) fail(path, "expected 9 numbers (row by row)");
+    Eigen::Matrix3d m;
+    for (int k = 0; k < 9; ++k)
+      m(k / 3, k % 3) = number(j[static_cast<std::size_t>(k)], path + "[" + std::to_string(k) + "]");
+    return m;
+  }
+  Eigen::Isometry3d pose(const nlohmann::json& j, const std::string& path) const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = mat(at(j, "R", path), path + ".R");
+    T.translation() = vec(at(j, "p", path), path + ".p");
+    if (!((T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-6) ||
+        !(T.linear().determinant() > 0.0))
+      fail(path + ".R", "is not a rotation");
+    return T;
+  }
+
+ private:
+  std::string source_;
+};
+
+}  // namespace detail
+
+/// The knowledge base as JSON text (format "fulcrum-knowledge", version 1); every number is written
+/// in its shortest round-trip form, so `parseKnowledgeBase` restores it bit for bit.
+/// @param kb the knowledge base
+[[nodiscard]] inline std::string toJson(const KnowledgeBase& kb) {
+  const GeneralKnowledge& g = kb.general;
+  const auto lim = [](double v) { return std::isinf(v) ? nlohmann::json("inf") : nlohmann::json(v); };
+  nlohmann::json general = {{"executors",
+                             {{"linear", "trajectory::LinearMotion"},
+                              {"2d", "trajectory::PlanarSplineMotion"},
+                              {"force", "trajectory::ForceRestrictedMotion"},
+                              {"sync", "trajectory::SynchronizedMotion"}}},
+                            {"limits",
+                             {{"linear_velocity", lim(g.limits.linear_velocity)},
+                              {"linear_acceleration", lim(g.limits.linear_acceleration)},
+                              {"linear_jerk", lim(g.limits.linear_jerk)},
+                              {"angular_velocity", lim(g.limits.angular_velocity)},
+                              {"angular_acceleration", lim(g.limits.angular_acceleration)},
+                              {"angular_jerk", lim(g.limits.angular_jerk)}}},
+                            {"force_factor", g.force_factor},
+                            {"min_force_threshold", g.min_force_threshold},
+                            {"rate", g.rate},
+                            {"blend", g.blend},
+                            {"hold", g.hold}};
+  nlohmann::json prims = nlohmann::json::array();
+  for (const Primitive& p : kb.primitives) {
+    nlohmann::json j = {{"tasklet", p.tasklet},
+                        {"track", p.track},
+                        {"kind", task::toString(p.kind)},
+                        {"duration", p.duration},
+                        {"gripper", p.gripper_closed ? "closed" : "open"},
+                        {"start", detail::pose(p.start)},
+                        {"end", detail::pose(p.end)},
+                        {"fit_rms", p.fit_rms}};
+    if (p.kind == task::TaskletKind::kPlanar) {
+      nlohmann::json w = nlohmann::json::array();
+      for (const Eigen::Vector3d& q : p.waypoints) w.push_back(detail::vec(q));
+      j["waypoints"] = w;
+      j["plane"] = {{"origin", detail::vec(p.plane.origin)},
+                    {"x", detail::vec(p.plane.x)},
+                    {"y", detail::vec(p.plane.y)}};
+    }
+    if (p.kind == task::TaskletKind::kForceRestricted) j["max_force"] = detail::vec(p.max_force);
+    if (p.kind == task::TaskletKind::kSynchronized) {
+      j["reference"] = p.reference;
+      j["map"] = {{"A", detail::mat(p.map.A)}, {"t", detail::vec(p.map.t)}};
+    }
+    prims.push_back(j);
+  }
+  return nlohmann::json{{"format", "fulcrum-knowledge"},
+                        {"version", 1},
+                        {"general", general},
+                        {"task", nlohmann::json::parse(task::toJson(kb.task))},
+                        {"anchor", kb.anchor},
+                        {"primitives", prims}}
+             .dump(1) +
+         "\n";
+}
+
+/// Reads a knowledge base from JSON text.
+/// @param text the file's content
+/// @param source the file name, for messages
+/// @throws InvalidInput naming the file and the field: malformed JSON, another format or version,
+///         missing or mistyped fields, non-finite numbers, non-rotations, an invalid task, primitives
+///         that name no tasklet of the task or are missing for one
+[[nodiscard]] inline KnowledgeBase parseKnowledgeBase(const std::string& text,
+                                                      const std::string& source = "<string>") {
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InvalidInput(source, std::string("malformed JSON: ") + e.what());
+  }
+  const detail::KbReader rd(source);
+  if (!doc.is_object() || !doc.contains("format") || doc["format"] != "fulcrum-knowledge")
+    rd.fail("format", "expected \"fulcrum-knowledge\"");
+  if (!doc.contains("version") || doc["version"] != 1)
+    rd.fail("version", "expected 1 (this reader's version)");
+  KnowledgeBase kb;
+  const nlohmann::json& g = rd.at(doc, "general", "");
+  const nlohmann::json& l = rd.at(g, "limits", "general");
+  const auto lim = [&](const char* k) {
+    const nlohmann::json& j = rd.at(l, k, "general.limits");
+    if (j == "inf") return std::numeric_limits<double>::infinity();  // jerk: trapezoidal profiles
+    const double v = rd.number(j, std::string("general.limits.") + k);
+    if (!(v > 0.0)) rd.fail(std::string("general.limits.") + k, "must be > 0");
+    return v;
+  };
+  kb.general.limits = {lim("linear_velocity"),  lim("linear_acceleration"),  lim("linear_jerk"),
+                       lim("angular_velocity"), lim("angular_acceleration"), lim("angular_jerk")};
+  kb.general.force_factor = rd.number(rd.at(g, "force_factor", "general"), "general.force_factor");
+  kb.general.min_force_threshold =
+      rd.number(rd.at(g, "min_force_threshold", "general"), "general.min_force_threshold");
+  kb.general.rate = rd.number(rd.at(g, "rate", "general"), "general.rate");
+  kb.general.blend = rd.number(rd.at(g, "blend", "general"), "general.blend");
+  kb.general.hold = rd.number(rd.at(g, "hold", "general"), "general.hold");
+  if (!(kb.general.hold >= 0.0)) rd.fail("general.hold", "must be >= 0");
+  if (!(kb.general.rate > 0.0)) rd.fail("general.rate", "must be > 0");
+  if (!(kb.general.blend >= 0.0)) rd.fail("general.blend", "must be >= 0");
+  try {
+    kb.task = task::parseTask(rd.at(doc, "task", "").dump(2), source + ": task");
+  } catch (const nlohmann::json::exception& e) {
+    rd.fail("task", e.what());
+  }
+  kb.anchor = rd.string(rd.at(doc, "anchor", ""), "anchor");
+  const nlohmann::json& prims = rd.at(doc, "primitives", "");
+  if (!prims.is_array()) rd.fail("primitives", "expected an array");
+  for (std::size_t i = 0; i < prims.size(); ++i) {
+    const nlohmann::json& j = prims[i];
+    const std::string path = "primitives[" + std::to_string(i) + "]";
+    Primitive p;
+    p.tasklet = rd.string(rd.at(j, "tasklet", path), path + ".tasklet");
+    const int ti = kb.task.find(p.tasklet);
+    if (ti < 0) rd.fail(path + ".tasklet", "'" + p.tasklet + "' is no tasklet of the task");
+    const task::Tasklet& t = kb.task.tasklets[static_cast<std::size_t>(ti)];
+    p.track = rd.string(rd.at(j, "track", path), path + ".track");
+    const std::string kind = rd.string(rd.at(j, "kind", path), path + ".kind");
+    if (kind != task::toString(t.kind) || p.track != t.track)
+      rd.fail(path, "kind or track differ from tasklet '" + t.name + "'");
+    p.kind = t.kind;
+    p.duration = rd.number(rd.at(j, "duration", path), path + ".duration");
+    const std::string grip = rd.string(rd.at(j, "gripper", path), path + ".gripper");
+    if (grip != "open" && grip != "closed") rd.fail(path + ".gripper", "expected \"open\" or \"closed\"");
+    p.gripper_closed = grip == "closed";
+    p.start = rd.pose(rd.at(j, "start", path), path + ".start");
+    p.end = rd.pose(rd.at(j, "end", path), path + ".end");
+    p.fit_rms = rd.number(rd.at(j, "fit_rms", path), path + ".fit_rms");
+    if (p.kind == task::TaskletKind::kPlanar) {
+      const nlohmann::json& w = rd.at(j, "waypoints", path);
+      if (!w.is_array() || w.size() < 2) rd.fail(path + ".waypoints", "expected at least 2 points");
+      for (std::size_t k = 0; k < w.size(); ++k)
+        p.waypoints.push_back(rd.vec(w[k], path + ".waypoints[" + std::to_string(k) + "]"));
+      const nlohmann::json& pl = rd.at(j, "plane", path);
+      p.plane.origin = rd.vec(rd.at(pl, "origin", path + ".plane"), path + ".plane.origin");
+      p.plane.x = rd.vec(rd.at(pl, "x", path + ".plane"), path + ".plane.x");
+      p.plane.y = rd.vec(rd.at(pl, "y", path + ".plane"), path + ".plane.y");
+    }
+    if (p.kind == task::TaskletKind::kForceRestricted)
+      p.max_force = rd.vec(rd.at(j, "max_force", path), path + ".max_force");
+    if (p.kind == task::TaskletKind::kSynchronized) {
+      p.reference = rd.string(rd.at(j, "reference", path), path + ".reference");
+      const nlohmann::json& m = rd.at(j, "map", path);
+      p.map.A = rd.mat(rd.at(m, "A", path + ".map"), path + ".map.A");
+      p.map.t = rd.vec(rd.at(m, "t", path + ".map"), path + ".map.t");
+    }
+    kb.primitives.push_back(std::move(p));
+  }
+  for (const task::Tasklet& t : kb.task.tasklets) {
+    const int count = static_cast<int>(std::count_if(
+        kb.primitives.begin(), kb.primitives.end(), [&](const Primitive& p) { return p.tasklet == t.name; }));
+    if (count != 1)
+      rd.fail("primitives",
+              "tasklet '" + t.name + "' has " + std::to_string(count) + " primitives (needs 1)");
+  }
+  return kb;
+}
+
+/// Writes a knowledge base file.
+/// @param kb the knowledge base
+/// @param path the file
+/// @throws InvalidInput when the file cannot be written
+inline void saveKnowledgeBase(const KnowledgeBase& kb, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw InvalidInput(path, "cannot open for writing");
+  out << toJson(kb);
+  if (!out) throw InvalidInput(path, "write failed");
+}
+
+/// Reads a knowledge base file.
+/// @param path the file
+/// @throws InvalidInput as `parseKnowledgeBase`, or when the file cannot be read
+[[nodiscard]] inline KnowledgeBase loadKnowledgeBase(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InvalidInput(path, "cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseKnowledgeBase(ss.str(), path);
+}
+
+}  // namespace fulcrum::skill
