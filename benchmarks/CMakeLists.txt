@@ -41,6 +41,7 @@ fulcrum_add_benchmark(fulcrum_bench_haptics haptics haptics/bench_haptics.cpp)
 fulcrum_add_benchmark(fulcrum_bench_net net net/bench_net.cpp)
 fulcrum_add_benchmark(fulcrum_bench_io io io/bench_io.cpp)
 fulcrum_add_benchmark(fulcrum_bench_skill skill skill/bench_skill.cpp)
+target_compile_definitions(fulcrum_bench_skill PRIVATE FULCRUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The teleoperation comparison table of docs/haptics.md (a program, not a Google Benchmark).
 add_executable(fulcrum_teleop_table haptics/teleop_table.cpp)

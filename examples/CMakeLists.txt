@@ -59,3 +59,22 @@ if(FULCRUM_BUILD_TESTS)
   set_tests_properties(example.udp_relay PROPERTIES LABELS example TIMEOUT 30)
   set_tests_properties(example.udp_relay_options PROPERTIES LABELS example WILL_FAIL TRUE)
 endif()
+
+fulcrum_add_example(fulcrum-segment MODULES skill io SOURCES knot_tying/segment_main.cpp)
+if(FULCRUM_BUILD_TESTS)
+  add_test(NAME example.segment_write COMMAND fulcrum-segment --write-synthetic ${CMAKE_CURRENT_BINARY_DIR}/segment-test)
+  add_test(NAME example.segment
+    COMMAND fulcrum-segment ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Knot_Tying_S001.txt
+            ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Knot_Tying_S001.transcription.txt --min-f1 0.9)
+  add_test(NAME example.segment_malformed COMMAND fulcrum-segment ${PROJECT_SOURCE_DIR}/README.md)
+  set_tests_properties(example.segment_write PROPERTIES FIXTURES_SETUP segment_data LABELS example)
+  set_tests_properties(example.segment PROPERTIES FIXTURES_REQUIRED segment_data LABELS example)
+  set_tests_properties(example.segment_malformed PROPERTIES WILL_FAIL TRUE LABELS example)
+endif()
+
+fulcrum_add_example(fulcrum-knot-tying MODULES skill io kinematics task SOURCES knot_tying/knot_tying_main.cpp)
+target_compile_definitions(fulcrum-knot-tying PRIVATE FULCRUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(FULCRUM_BUILD_TESTS)
+  add_test(NAME example.knot_tying COMMAND fulcrum-knot-tying --rate 30 --out ${CMAKE_CURRENT_BINARY_DIR}/knot-tying-test)
+  set_tests_properties(example.knot_tying PROPERTIES LABELS example)
+endif()

@@ -1,9 +1,12 @@
 // skill: dwell detection per sample on the synthetic knot-tying demonstration (issue 6: ≤ 30 ns per
-// sample), at JIGSAWS' 30 Hz and at 1 kHz (with the default 30 ms smoothing), and all events.
+// sample), at JIGSAWS' 30 Hz and at 1 kHz (with the default 30 ms smoothing), all events; the
+// breakpoint-preserving smoothing; the full segmentation (events, smoothing, the task automaton and
+// extraction of every primitive; issue 6: ≤ 1 µs per sample); instantiation; gesture boundaries.
 #include <benchmark/benchmark.h>
 
 #include "bench_support.hpp"
 #include "fulcrum/skill.hpp"
+#include "fulcrum/task/task_file.hpp"
 
 namespace {
 
@@ -46,6 +49,74 @@ void BM_DetectEvents(benchmark::State& state) {
                          benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_DetectEvents);
+
+fulcrum::task::Task demoTask() {
+  return fulcrum::task::loadTask(FULCRUM_SOURCE_DIR "/examples/knot_tying/demonstration.task.json");
+}
+
+SyntheticOptions followOptions(double rate) {
+  SyntheticOptions o;
+  o.rate = rate;
+  o.noise = 0.1e-3;
+  o.right_last = SyntheticOptions::RightLast::kFollow;
+  o.follow_rotation = Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.2, 0.3, 1.0).normalized()).toRotationMatrix();
+  return o;
+}
+
+void perSample(benchmark::State& state, std::size_t samples) {
+  state.counters["ns/sample"] =
+      benchmark::Counter(static_cast<double>(samples) * 1e-9,
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+void BM_Smoothing(benchmark::State& state) {
+  const SyntheticDemonstration g =
+      makeSyntheticDemonstration(followOptions(static_cast<double>(state.range(0))));
+  const fulcrum::io::ArmTrack& arm = g.demo.arms[1];
+  const std::vector<Breakpoint> b = breakpointsOf(detectEvents(arm));
+  for (auto _ : state) benchmark::DoNotOptimize(smoothWithBreakpoints(arm.time, arm.position, b));
+  perSample(state, arm.size());
+}
+BENCHMARK(BM_Smoothing)->Arg(30)->Arg(100)->Arg(1000);
+
+// Events + automaton + smoothing + extraction of both arms, per sample of both arms.
+void BM_FullSegmentation(benchmark::State& state) {
+  const SyntheticDemonstration g =
+      makeSyntheticDemonstration(followOptions(static_cast<double>(state.range(0))));
+  const fulcrum::task::Task task = demoTask();
+  const TaskAutomaton fsm(task);
+  for (auto _ : state) {
+    const SegmentationResult r = fsm.run(g.demo);
+    benchmark::DoNotOptimize(extractPrimitives(g.demo, r, task));
+  }
+  perSample(state, 2 * g.demo.arms[0].size());
+}
+BENCHMARK(BM_FullSegmentation)->Arg(30)->Arg(100)->Arg(1000);
+
+// Knowledge base → 1 kHz trajectories of both arms (scheduling included), per output sample.
+void BM_Instantiate(benchmark::State& state) {
+  Environment env;
+  env.objects["site"] = Eigen::Isometry3d::Identity();
+  const LearnResult l = learn(demoTask(), makeSyntheticDemonstration(followOptions(100.0)).demo, env);
+  std::size_t samples = 0;
+  for (auto _ : state) {
+    const Instantiation i = instantiate(l.knowledge, env);
+    samples = i.time.size() * i.arms.size();
+    benchmark::DoNotOptimize(i.arms.data());
+  }
+  perSample(state, samples);
+}
+BENCHMARK(BM_Instantiate);
+
+void BM_SegmentGestures(benchmark::State& state) {
+  SyntheticOptions o;
+  o.rate = 30.0;
+  o.noise = 0.3e-3;
+  const SyntheticDemonstration g = makeSyntheticDemonstration(o);
+  for (auto _ : state) benchmark::DoNotOptimize(segmentGestures(g.demo));
+  perSample(state, 2 * g.demo.arms[0].size());
+}
+BENCHMARK(BM_SegmentGestures);
 
 }  // namespace
 

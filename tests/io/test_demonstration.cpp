@@ -182,5 +182,32 @@ TEST(Jigsaws, Transcriptions) {
   EXPECT_NE(error("").find("no gestures"), std::string::npos);
 }
 
+TEST(Jigsaws, WriterRoundTrip) {
+  const Demonstration d = sample(false);
+  std::stringstream k;
+  writeJigsawsKinematics(k, d);
+  const JigsawsKinematics r = readJigsawsKinematics(k, "written.txt", 30.0);
+  ASSERT_EQ(r.frames(), d.arms[0].size());
+  const Demonstration back = r.slaves();
+  for (std::size_t a = 0; a < 2; ++a) {
+    for (std::size_t i = 0; i < r.frames(); ++i) {
+      EXPECT_EQ(back.arms[a].position[i], d.arms[a].position[i]);  // 17 digits: exact
+      EXPECT_EQ(back.arms[a].jaw[i], d.arms[a].jaw[i]);
+      EXPECT_LT(back.arms[a].orientation[i].angularDistance(d.arms[a].orientation[i]), 1e-12);
+    }
+  }
+  EXPECT_EQ(r.master_left.position, r.slave_left.position);
+  std::stringstream t;
+  writeJigsawsTranscription(t, {{1, 40, "G1"}, {41, 90, "G12"}});
+  const std::vector<JigsawsGesture> g = readJigsawsTranscription(t);
+  ASSERT_EQ(g.size(), 2U);
+  EXPECT_EQ(g[1].start, 41);
+  EXPECT_EQ(g[1].label, "G12");
+  Demonstration one = d;
+  one.arms.pop_back();
+  std::stringstream bad;
+  EXPECT_THROW(writeJigsawsKinematics(bad, one), InvalidInput);
+}
+
 }  // namespace
 }  // namespace fulcrum::io

@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <istream>
 #include <ostream>
 #include <string>
@@ -378,6 +379,52 @@ inline Demonstration JigsawsKinematics::toDemonstration(const JigsawsManipulator
     d.arms.push_back(std::move(t));
   }
   return d;
+}
+
+/// Writes a demonstration's two arms as a JIGSAWS kinematics file (76 columns): the slave blocks
+/// carry the arms ("left", "right"), the master blocks the same motion (JIGSAWS' masters move at a
+/// scale; fulcrum's readers use the slaves); velocities by central differences; gripper = jaw.
+/// Numbers are written with 17 significant digits, so `readJigsawsKinematics` restores them exactly.
+/// @param out the stream
+/// @param demo a demonstration with arms "left" and "right" of equal length
+/// @throws InvalidInput when an arm is missing or the lengths differ
+inline void writeJigsawsKinematics(std::ostream& out, const Demonstration& demo) {
+  const ArmTrack* arms[2] = {demo.arm("left"), demo.arm("right")};
+  if (arms[0] == nullptr || arms[1] == nullptr)
+    throw InvalidInput("JIGSAWS writer", "needs arms 'left' and 'right'");
+  const std::size_t n = arms[0]->size();
+  if (arms[1]->size() != n || n < 2)
+    throw InvalidInput("JIGSAWS writer", "the arms need equal lengths (≥ 2 samples)");
+  char buf[32];
+  const auto put = [&](double v) {
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    out << buf << ' ';
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int block = 0; block < 4; ++block) {
+      const ArmTrack& a = *arms[block % 2];
+      const std::size_t lo = i == 0 ? 0 : i - 1, hi = i + 1 == n ? i : i + 1;
+      const double dt = a.time[hi] - a.time[lo];
+      const Eigen::Vector3d v = (a.position[hi] - a.position[lo]) / dt;
+      const Eigen::AngleAxisd w(a.orientation[lo].conjugate() * a.orientation[hi]);
+      const Eigen::Vector3d omega = a.orientation[lo] * (w.axis() * (w.angle() / dt));
+      const Eigen::Matrix3d r = a.orientation[i].toRotationMatrix();
+      for (int k = 0; k < 3; ++k) put(a.position[i](k));
+      for (int rr = 0; rr < 3; ++rr)
+        for (int c = 0; c < 3; ++c) put(r(rr, c));
+      for (int k = 0; k < 3; ++k) put(v(k));
+      for (int k = 0; k < 3; ++k) put(omega(k));
+      put(a.jaw[i]);
+    }
+    out << '\n';
+  }
+}
+
+/// Writes a JIGSAWS transcription (`start end G<k>` per line).
+/// @param out the stream
+/// @param gestures in order
+inline void writeJigsawsTranscription(std::ostream& out, const std::vector<JigsawsGesture>& gestures) {
+  for (const JigsawsGesture& g : gestures) out << g.start << ' ' << g.end << ' ' << g.label << " \n";
 }
 
 }  // namespace fulcrum::io

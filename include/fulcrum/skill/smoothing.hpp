@@ -47,6 +47,7 @@ class SmoothedPath {
  public:
   using SplineType = Eigen::Spline<double, 3, 3>;  ///< Eigen's cubic spline in 3D
 
+  /// An empty path (assign one from `smoothWithBreakpoints`).
   SmoothedPath() = default;
   /// @param spline the curve (parameter = time [s])
   /// @param breakpoints the breakpoint times [s], increasing

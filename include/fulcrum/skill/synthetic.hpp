@@ -42,10 +42,13 @@ struct SyntheticOptions {
   double tremor_hz = 9.0;   ///< tremor frequency [Hz]
   double jaw_noise = 0.01;  ///< jaw noise, standard deviation [rad]
   std::uint64_t seed = 1;   ///< noise, tremor phase and direction
-  /// The right arm's last move: a two-turn helix (not planar; kHelix), a planar arc (kPlanarArc), or
-  /// the left arm's last arc mapped by `follow_scale`·`follow_rotation` (kFollow: a synchronized
-  /// tasklet, same times as the left's).
-  enum class RightLast : std::uint8_t { kHelix, kPlanarArc, kFollow } right_last = RightLast::kHelix;
+  /// The right arm's last move.
+  enum class RightLast : std::uint8_t {
+    kHelix,      ///< a two-turn helix (not planar)
+    kPlanarArc,  ///< a planar arc
+    kFollow,     ///< the left arm's last arc mapped by `follow_scale`·`follow_rotation`, same times
+  };
+  RightLast right_last = RightLast::kHelix;  ///< the right arm's last move
   double follow_scale = 0.8;                                      ///< kFollow: scale
   Eigen::Matrix3d follow_rotation = Eigen::Matrix3d::Identity();  ///< kFollow: rotation
   /// Peak tip force during each arm's second straight move (a press along −z, sin² in time) [N];
@@ -209,6 +212,26 @@ struct SyntheticDemonstration {
     out.truth.push_back(std::move(truth));
   }
   return out;
+}
+
+/// A JIGSAWS-style transcription of a synthetic demonstration: one gesture per move of the shared
+/// schedule, from the move's first frame to the frame before the next move (the first gesture from
+/// frame 1, the last to the end); labels G1, G2, … in order. Frames are 1-based.
+/// @param d a generated demonstration
+[[nodiscard]] inline std::vector<io::JigsawsGesture> syntheticTranscription(const SyntheticDemonstration& d) {
+  std::vector<long> starts{1};
+  const auto& segs = d.truth.front().segments;
+  for (std::size_t k = 1; k < segs.size(); ++k) {
+    if (segs[k].first != SyntheticSegment::kDwell)
+      starts.push_back(static_cast<long>(segs[k].second.begin) + 1);
+  }
+  const auto frames = static_cast<long>(d.demo.arms.front().size());
+  std::vector<io::JigsawsGesture> g;
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const long end = k + 1 < starts.size() ? starts[k + 1] - 1 : frames;
+    g.push_back({starts[k], end, "G" + std::to_string(k + 1)});
+  }
+  return g;
 }
 
 }  // namespace fulcrum::skill
