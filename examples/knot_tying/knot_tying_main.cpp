@@ -1,12 +1,13 @@
 // fulcrum-knot-tying: learning by demonstration end to end ([Paper] §3.1.1). A (synthetic) demonstration
-// of two arms — reach, wind the thread (2D), press (force), loop (the right arm synchronized with the
-// left) — is segmented by the automaton of examples/knot_tying/demonstration.task.json, reduced to
+// of three arms — left and right: reach, wind the thread (2D), press (force), loop (the right arm
+// synchronized with the left); assist: reach the thread end, tension it (force), hand it over, retract
+// — is segmented by the automaton of examples/knot_tying/demonstration3.task.json, reduced to
 // primitives, saved as a knowledge base, loaded again and instantiated in a shifted and rotated
 // patient with an obstacle on one planar path; the schedule, the 1 kHz trajectories and their trocar
-// feasibility on the four-arm gantry are reported. Writes CSV for scripts/plot_skill.py (the paper's
-// Fig. 4 and 5 style figures).
+// feasibility on the four-arm gantry are reported. Writes CSV and, through scripts/plot_skill.py
+// (Debian's /usr/bin/python3 with matplotlib), the paper's Fig. 4 and 5 style figures.
 //
-//   fulcrum-knot-tying [--out DIR] [--rate HZ] [--noise MM] [--seed N] [--task FILE]
+//   fulcrum-knot-tying [--out DIR] [--rate HZ] [--noise MM] [--seed N] [--task FILE] [--no-figures]
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -22,20 +23,25 @@
 namespace fs = fulcrum::skill;
 
 int main(int argc, char** argv) {
+  bool figures = true;
   std::string out = "out/knot_tying",
-              task_path = FULCRUM_SOURCE_DIR "/examples/knot_tying/demonstration.task.json";
+              task_path = FULCRUM_SOURCE_DIR "/examples/knot_tying/demonstration3.task.json";
   fs::SyntheticOptions o;
   o.rate = 100.0;
   o.noise = 0.2e-3;
   o.right_last = fs::SyntheticOptions::RightLast::kFollow;
+  o.assist = true;
   o.follow_rotation = Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.2, 0.3, 1.0).normalized()).toRotationMatrix();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool v = i + 1 < argc;
     if (a == "--help" || a == "-h") {
       std::printf(
-          "usage: fulcrum-knot-tying [--out DIR] [--rate HZ] [--noise MM] [--seed N] [--task FILE]\n");
+          "usage: fulcrum-knot-tying [--out DIR] [--rate HZ] [--noise MM] [--seed N] [--task FILE] "
+          "[--no-figures]\n");
       return 0;
+    } else if (a == "--no-figures") {
+      figures = false;
     } else if (a == "--out" && v) {
       out = argv[++i];
     } else if (a == "--rate" && v) {
@@ -80,7 +86,7 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < learnt.segmentation.segments.size(); ++i) {
         const fs::Segment& s = learnt.segmentation.segments[i];
         const fs::Primitive& p = learnt.extraction.primitives[i];
-        std::printf("  %-12s %-6s %-6s %6.2f – %6.2f s  %s\n", s.tasklet.c_str(), s.track.c_str(),
+        std::printf("  %-16s %-6s %-6s %6.2f – %6.2f s  %s\n", s.tasklet.c_str(), s.track.c_str(),
                     fulcrum::task::toString(s.kind), s.start_time, s.end_time,
                     p.kind == fulcrum::task::TaskletKind::kPlanar
                         ? ("plane RMS " + std::to_string(p.fit_rms * 1e3).substr(0, 5) + " mm").c_str()
@@ -141,7 +147,7 @@ int main(int argc, char** argv) {
     std::printf("schedule: makespan %.2f s; %zu samples per arm at %.0f Hz; largest join blended %.2f mm\n",
                 inst.schedule.makespan, inst.time.size(), inst.rate, inst.max_join_gap * 1e3);
     for (std::size_t i = 0; i < inst.task.tasklets.size(); ++i) {
-      std::printf("  %-12s %-6s %6.2f – %6.2f s\n", inst.task.tasklets[i].name.c_str(),
+      std::printf("  %-16s %-6s %6.2f – %6.2f s\n", inst.task.tasklets[i].name.c_str(),
                   inst.task.tasklets[i].track.c_str(), inst.schedule.slots[i].start,
                   inst.schedule.slots[i].end);
     }
@@ -153,22 +159,29 @@ int main(int argc, char** argv) {
                   inst.first_infeasible_time, inst.infeasible_arm.c_str(),
                   fulcrum::core::toString(inst.infeasible_status));
     }
-    std::ofstream tr(out + "/trajectories.csv"), ob(out + "/obstacles.csv");
-    tr << "track,time,x,y,z,jaw,tasklet\n";
-    for (const fs::ArmTrajectory& a : inst.arms) {
-      for (std::size_t k = 0; k < inst.time.size(); k += 5) {  // every 5 ms is enough for the figure
-        const Eigen::Vector3d p = a.pose[k].translation();
-        tr << a.track << ',' << inst.time[k] << ',' << p.x() << ',' << p.y() << ',' << p.z() << ','
-           << a.jaw[k] << ','
-           << (a.tasklet[k] >= 0 ? inst.task.tasklets[static_cast<std::size_t>(a.tasklet[k])].name : "")
-           << '\n';
+    {
+      std::ofstream tr(out + "/trajectories.csv"), ob(out + "/obstacles.csv");
+      tr << "track,time,x,y,z,jaw,tasklet\n";
+      for (const fs::ArmTrajectory& a : inst.arms) {
+        for (std::size_t k = 0; k < inst.time.size(); k += 5) {  // every 5 ms is enough for the figure
+          const Eigen::Vector3d p = a.pose[k].translation();
+          tr << a.track << ',' << inst.time[k] << ',' << p.x() << ',' << p.y() << ',' << p.z() << ','
+             << a.jaw[k] << ','
+             << (a.tasklet[k] >= 0 ? inst.task.tasklets[static_cast<std::size_t>(a.tasklet[k])].name : "")
+             << '\n';
+        }
       }
+      ob << "x,y,z,radius\n";
+      for (const auto& s : patient.obstacles)
+        ob << s.centre.x() << ',' << s.centre.y() << ',' << s.centre.z() << ',' << s.radius << '\n';
+    }  // closed before the plot script reads them
+    std::printf("CSV and knowledge base written to %s\n", out.c_str());
+    if (figures) {
+      const std::string cmd = "/usr/bin/python3 " FULCRUM_SOURCE_DIR "/scripts/plot_skill.py '" + out + "'";
+      std::fflush(stdout);
+      if (std::system(cmd.c_str()) != 0)
+        std::printf("figures not drawn: '%s' failed (python3-matplotlib missing?)\n", cmd.c_str());
     }
-    ob << "x,y,z,radius\n";
-    for (const auto& s : patient.obstacles)
-      ob << s.centre.x() << ',' << s.centre.y() << ',' << s.centre.z() << ',' << s.radius << '\n';
-    std::printf("written to %s (figures: /usr/bin/python3 scripts/plot_skill.py %s)\n", out.c_str(),
-                out.c_str());
     return inst.feasible ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fulcrum-knot-tying: %s\n", e.what());

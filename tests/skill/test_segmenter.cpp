@@ -86,6 +86,29 @@ TEST(Segmenter, RecognisesEveryTaskletOfTheGenerator) {
   EXPECT_EQ(runs, 20);
 }
 
+TEST(Segmenter, ThreeArms) {
+  const task::Task task = task::loadTask(FULCRUM_SOURCE_DIR "/examples/knot_tying/demonstration3.task.json");
+  for (double rate : {30.0, 100.0}) {
+    SyntheticOptions o = followOptions(rate, 0.3e-3, test::kSeed);
+    o.assist = true;
+    const SyntheticDemonstration d = makeSyntheticDemonstration(o);
+    ASSERT_EQ(d.demo.arms.size(), 3U);
+    const SegmentationResult r = TaskAutomaton(task).run(d.demo);
+    ASSERT_TRUE(r.accepted) << r.reason;
+    ASSERT_EQ(r.segments.size(), 12U);
+    int assist = 0;
+    for (const Segment& s : r.segments) {
+      if (s.track != "assist") continue;
+      const task::TaskletKind want =
+          s.tasklet == "assist_tension" ? task::TaskletKind::kForceRestricted : task::TaskletKind::kLinear;
+      EXPECT_EQ(s.kind, want) << s.tasklet;
+      ++assist;
+    }
+    EXPECT_EQ(assist, 4);
+    EXPECT_TRUE(extractPrimitives(d.demo, r, task).accepted);
+  }
+}
+
 TEST(Segmenter, TheHelixIsRejectedThePlanarArcsAccepted) {
   task::Task task = demoTask();
   const int i = task.find("right_loop");
@@ -151,6 +174,15 @@ TEST(Segmenter, RejectsWhatIsNoInstanceOfTheTask) {
     const SegmentationResult r = TaskAutomaton(task).run(demo);
     EXPECT_FALSE(r.accepted);
     EXPECT_EQ(r.failed_track, "right");
+  }
+  {  // a relation between arms that the recording contradicts: both presses start together
+    task::Task ordered = task;
+    ordered.relations.push_back(
+        {task::RelationType::kPrecedes, ordered.find("right_press"), ordered.find("left_press"), false});
+    const SegmentationResult r = TaskAutomaton(ordered).run(d.demo);
+    EXPECT_FALSE(r.accepted);
+    EXPECT_EQ(r.failed_tasklet, "left_press");
+    EXPECT_NE(r.reason.find("right_press < left_press"), std::string::npos) << r.reason;
   }
   {  // a gripper fact that is neither open nor closed
     task::Task bad = task;

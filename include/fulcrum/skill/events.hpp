@@ -65,9 +65,12 @@ struct Event {
 /// anchor is the *first* sample, not the window's centroid: with the centroid, a
 /// slow drift (10 mm/s: 2 mm per window, every sample within 1 mm of the centroid) counts as a dwell
 /// and the boundary F1 on demonstrations falls from 0.98 to 0.30 (DESIGN.md).
-/// Cost: for each start, a scan that stops at the first sample outside the radius (moving phases
-/// cost a few samples); while dwelling, a triangle-inequality bound from the previous start spares
-/// the samples already known to be inside, so only the window's new samples are checked.
+/// Cost: with few samples per window (≤ 24, e.g. 30 Hz), each start scans until the first sample
+/// outside the radius, and while dwelling a triangle-inequality bound from the previous start spares
+/// the samples already known to be inside; with many (1 kHz), the window's per-axis extremes
+/// (sliding-window minima and maxima) bound every distance from the first sample from above and
+/// below, and only windows the bounds cannot decide are scanned. Both give exactly the answer of
+/// checking every sample of every window.
 /// @param time sample times [s], strictly increasing
 /// @param position tip positions [m], as many
 /// @param options radius and duration
@@ -100,39 +103,85 @@ struct Event {
   const double r2 = options.radius * options.radius;
   const double span = options.duration * (1.0 + 1e-9);  // rounding of t_k − t_i must not drop the last sample
   std::vector<SampleRange> dwells;
-  // `bound` ≥ max |p_k − p_i| over the samples [i, known_end) already known to be inside (triangle
-  // inequality from the previous anchor: bound' = bound + |p_i − p_{i−1}|), so a dwelling window
-  // only checks its new samples; the answer is exactly that of checking every sample.
-  double bound = -1.0;
-  std::size_t known_end = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d& p = path[i];
-    double m =
-        bound >= 0.0 && i > 0 && i < known_end ? bound + (p - path[i - 1]).norm() : options.radius + 1.0;
-    std::size_t k = i + 1;
-    if (m <= options.radius) {
-      k = known_end;
-    } else {
-      m = 0.0;
-    }
-    bool inside = true;
-    for (; k < n && time[k] - time[i] <= span; ++k) {
-      const double d2 = (path[k] - p).squaredNorm();
-      if (d2 > r2) {
-        inside = false;
-        break;
-      }
-      if (d2 > m * m) m = std::sqrt(d2);
-    }
-    bound = inside ? m : -1.0;
-    known_end = k;
-    // A full window: the recording reaches t_i + duration (the last sample taken is that far).
-    if (!inside || !(time[k - 1] - time[i] >= options.duration * (1.0 - 1e-9))) continue;
-    if (!dwells.empty() && i < dwells.back().end) {  // overlapping windows; touching ones stay apart
+  // Window i holds (all of [i, k) within the radius of p_i): record it if it is a full window
+  // (the recording reaches t_i + duration), merging overlapping windows (touching ones stay apart).
+  const auto take = [&](std::size_t i, bool inside, std::size_t k) {
+    if (!inside || !(time[k - 1] - time[i] >= options.duration * (1.0 - 1e-9))) return;
+    if (!dwells.empty() && i < dwells.back().end) {
       dwells.back().end = std::max(dwells.back().end, k);
     } else {
       dwells.push_back({i, k});
     }
+  };
+  const double rate = n > 1 ? static_cast<double>(n - 1) / (time.back() - time.front()) : 1.0;
+  if (options.duration * rate <= 24.0) {
+    // Few samples per window (30 Hz: 6): scan each window up to its first sample outside. While
+    // dwelling, `bound` ≥ max |p_k − p_i| over the samples [i, known_end) already known to be inside
+    // (triangle inequality from the previous anchor: bound' = bound + |p_i − p_{i−1}|), so a dwelling
+    // window only checks its new samples.
+    double bound = -1.0;
+    std::size_t known_end = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d& p = path[i];
+      double m =
+          bound >= 0.0 && i > 0 && i < known_end ? bound + (p - path[i - 1]).norm() : options.radius + 1.0;
+      std::size_t k = i + 1;
+      if (m <= options.radius) {
+        k = known_end;
+      } else {
+        m = 0.0;
+      }
+      bool inside = true;
+      for (; k < n && time[k] - time[i] <= span; ++k) {
+        const double d2 = (path[k] - p).squaredNorm();
+        if (d2 > r2) {
+          inside = false;
+          break;
+        }
+        if (d2 > m * m) m = std::sqrt(d2);
+      }
+      bound = inside ? m : -1.0;
+      known_end = k;
+      take(i, inside, k);
+    }
+    return dwells;
+  }
+  // Many samples per window (1 kHz: 200): per axis, the window's smallest and largest coordinate
+  // (monotonic queues of indices over the sliding window [i, e)) bound every distance from p_i from
+  // above (the farthest box corner) and from below (the farthest extreme along one axis). Only the
+  // windows the two bounds cannot decide are scanned; the margins keep the answer exactly that of
+  // checking every sample despite rounding.
+  std::vector<std::size_t> queue[6];  // min x, y, z; max x, y, z
+  std::size_t head[6] = {0, 0, 0, 0, 0, 0};
+  for (std::vector<std::size_t>& q : queue) q.reserve(n);
+  const double sure_in = r2 * (1.0 - 1e-12), sure_out = r2 * (1.0 + 1e-12);
+  std::size_t e = 0;  // one past the window's last sample
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d& p = path[i];
+    for (; e < n && time[e] - time[i] <= span; ++e) {
+      for (int a = 0; a < 3; ++a) {
+        std::vector<std::size_t>& lo = queue[a];
+        std::vector<std::size_t>& hi = queue[a + 3];
+        while (lo.size() > head[a] && path[lo.back()](a) >= path[e](a)) lo.pop_back();
+        lo.push_back(e);
+        while (hi.size() > head[a + 3] && path[hi.back()](a) <= path[e](a)) hi.pop_back();
+        hi.push_back(e);
+      }
+    }
+    double upper = 0.0, lower = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      while (queue[a][head[a]] < i) ++head[a];
+      while (queue[a + 3][head[a + 3]] < i) ++head[a + 3];
+      const double d = std::max(path[queue[a + 3][head[a + 3]]](a) - p(a), p(a) - path[queue[a][head[a]]](a));
+      upper += d * d;
+      lower = std::max(lower, d * d);
+    }
+    bool inside = upper <= sure_in;
+    if (!inside && !(lower > sure_out)) {
+      inside = true;
+      for (std::size_t k = i + 1; k < e && inside; ++k) inside = (path[k] - p).squaredNorm() <= r2;
+    }
+    take(i, inside, e);
   }
   return dwells;
 }

@@ -3,8 +3,8 @@
 /// definition (`task::Task`, e.g. read by `task::loadTask`) that consumes each arm's event stream,
 /// recognises the arm's tasklets in their scheduled order — one tasklet per motion between two
 /// dwells — checks each tasklet's gripper and force conditions, emits a segment at each state change,
-/// and accepts the demonstration or rejects it naming the tasklet, the arm and the time. Setup-time
-/// code.
+/// checks the task's relations between arms on the segments' times, and accepts the demonstration or
+/// rejects it naming the tasklet, the arm and the time. Setup-time code.
 ///
 /// Conditions come from the tasklet's facts: `pre["<track>.gripper"]` = "open" or "closed" is the
 /// gripper state during the motion, `post["<track>.gripper"]` the state when the next motion starts
@@ -13,6 +13,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdio>
 #include <limits>
@@ -33,6 +34,9 @@ namespace fulcrum::skill {
 struct SegmenterOptions {
   EventOptions events;       ///< dwell, gripper and force thresholds
   double min_travel = 3e-3;  ///< a motion between dwells that never goes farther than this is no motion [m]
+  /// The task's relations between tracks are checked on the segments' times with this slack [s]:
+  /// a < b needs a's end ≤ b's start + slack, a = b starts within slack, a ≠ b no overlap beyond it.
+  double relation_slack = 0.5;
 };
 
 /// One recognised tasklet: the motion between two dwells.
@@ -80,6 +84,7 @@ class TaskAutomaton {
     const task::PlanResult plan = task::plan(task);
     if (!plan.consistent) throw InvalidInput("task '" + task.name + "'", "its relations are inconsistent");
     const task::ExecutionOrder eo = task::executionOrder(task, plan);
+    task_ = task;
     tracks_ = eo.tracks;
     for (std::size_t k = 0; k < eo.tracks.size(); ++k) {
       std::vector<State> states;
@@ -125,12 +130,45 @@ class TaskAutomaton {
       res.events.push_back(detectEvents(*arm, options.events));
       runTrack(k, *arm, res.events.back(), options, res);
     }
+    if (res.accepted) checkRelations(res, options.relation_slack);
     if (!res.accepted) res.segments.clear();
     if (res.accepted) res.failed_time = 0.0;
     return res;
   }
 
  private:
+  // The written relations between the recognised segments' times.
+  void checkRelations(SegmentationResult& res, double slack) const {
+    const auto seg = [&](int i) -> const Segment& {
+      const std::string& name = task_.tasklets[static_cast<std::size_t>(i)].name;
+      return *std::find_if(res.segments.begin(), res.segments.end(),
+                           [&](const Segment& s) { return s.tasklet == name; });
+    };
+    for (const task::Relation& r : task_.relations) {
+      const Segment& a = seg(r.a);
+      const Segment& b = seg(r.b);
+      bool holds = true;
+      switch (r.type) {
+        case task::RelationType::kPrecedes:
+          holds = a.end_time <= b.start_time + slack;
+          break;
+        case task::RelationType::kSynchronous:
+          holds = std::abs(a.start_time - b.start_time) <= slack;
+          break;
+        case task::RelationType::kExcludes:
+          holds = std::min(a.end_time, b.end_time) - std::max(a.start_time, b.start_time) <= slack;
+          break;
+      }
+      if (!holds) {
+        char b2[200];
+        std::snprintf(b2, sizeof b2, "relation '%s' does not hold: '%s' runs %.3f–%.3f s, '%s' %.3f–%.3f s",
+                      task_.describe(r).c_str(), a.tasklet.c_str(), a.start_time, a.end_time,
+                      b.tasklet.c_str(), b.start_time, b.end_time);
+        fail(res, b.tasklet, b.track, b.start_time, b2);
+      }
+    }
+  }
+
   static std::optional<bool> gripperFact(const task::Facts& facts, const std::string& track,
                                          const std::string& name) {
     const auto it = facts.find(track + ".gripper");
@@ -250,6 +288,7 @@ class TaskAutomaton {
     }
   }
 
+  task::Task task_;
   std::vector<std::string> tracks_;
   std::vector<std::vector<State>> states_;
 };

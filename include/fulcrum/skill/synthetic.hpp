@@ -48,13 +48,16 @@ struct SyntheticOptions {
     kPlanarArc,  ///< a planar arc
     kFollow,     ///< the left arm's last arc mapped by `follow_scale`·`follow_rotation`, same times
   };
-  RightLast right_last = RightLast::kHelix;  ///< the right arm's last move
+  RightLast right_last = RightLast::kHelix;                       ///< the right arm's last move
   double follow_scale = 0.8;                                      ///< kFollow: scale
   Eigen::Matrix3d follow_rotation = Eigen::Matrix3d::Identity();  ///< kFollow: rotation
   /// Peak tip force during each arm's second straight move (a press along −z, sin² in time) [N];
   /// 0: the recording has no force column.
   double press_force = 1.5;
   double force_noise = 0.03;  ///< force noise, standard deviation per axis [N]
+  /// A third arm, "assist" (the paper's knot tying has three): it reaches the thread end, closes on
+  /// it, tensions it (a press), hands over, opens and retracts.
+  bool assist = false;
   /// The tool's orientation throughout (default: z pointing down, into the body, as an instrument
   /// entering through a port above the site).
   Eigen::Quaterniond tip_orientation = Eigen::Quaterniond(0.0, 1.0, 0.0, 0.0);
@@ -71,7 +74,8 @@ struct SyntheticTruth {
   std::vector<std::pair<SyntheticSegment, SampleRange>> segments;
 };
 
-/// A generated demonstration with its truth, per arm in the same order.
+/// A generated demonstration with its truth, per arm in the same order ("left", "right", and
+/// "assist" when asked for).
 struct SyntheticDemonstration {
   io::Demonstration demo;             ///< "left" and "right"
   std::vector<SyntheticTruth> truth;  ///< per arm
@@ -103,16 +107,28 @@ struct SyntheticDemonstration {
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   const double dt = 1.0 / options.rate;
   std::vector<Eigen::Vector3d> left_clean;  // the left arm's noise-free path (for kFollow)
-  for (int arm = 0; arm < 2; ++arm) {
+  for (int arm = 0; arm < (options.assist ? 3 : 2); ++arm) {
     const double side = arm == 0 ? -1.0 : 1.0;
-    const std::vector<Step> plan = {
+    const SyntheticSegment press_kind =
+        options.press_force > 0.0 ? SyntheticSegment::kPress : SyntheticSegment::kLinear;
+    const std::vector<Step> assist_plan = {
+        {SyntheticSegment::kDwell, 0.8, {}},
+        {SyntheticSegment::kLinear, 1.2, Eigen::Vector3d(0.0, 0.015, -0.015)},
+        {SyntheticSegment::kDwell, 0.7, {}, true},               // grasp the thread end: close
+        {press_kind, 2.0, Eigen::Vector3d(0.0, -0.012, 0.006)},  // tension it
+        {SyntheticSegment::kDwell, 0.6, {}},
+        {SyntheticSegment::kLinear, 1.0, Eigen::Vector3d(0.008, 0.012, 0.0)},  // hand it over
+        {SyntheticSegment::kDwell, 0.7, {}, true},                             // release: open
+        {SyntheticSegment::kLinear, 3.0, Eigen::Vector3d(0.0, -0.015, 0.02)},  // retract
+        {SyntheticSegment::kDwell, 0.8, {}},
+    };
+    const std::vector<Step> arm_plan = {
         {SyntheticSegment::kDwell, 0.8, {}},
         {SyntheticSegment::kLinear, 1.2, Eigen::Vector3d(0.03 * side, 0.02, -0.015)},
         {SyntheticSegment::kDwell, 0.7, {}, true},  // the pickup: close
         {SyntheticSegment::kPlanarArc, 2.0, Eigen::Vector3d(0.0, 0.015, 0.0)},
         {SyntheticSegment::kDwell, 0.6, {}},
-        {options.press_force > 0.0 ? SyntheticSegment::kPress : SyntheticSegment::kLinear, 1.0,
-         Eigen::Vector3d(-0.02 * side, -0.01, 0.02)},
+        {press_kind, 1.0, Eigen::Vector3d(-0.02 * side, -0.01, 0.02)},
         {SyntheticSegment::kDwell, 0.7, {}, true},  // release: open
         {arm == 0 || options.right_last == SyntheticOptions::RightLast::kPlanarArc
              ? SyntheticSegment::kPlanarArc
@@ -121,14 +137,16 @@ struct SyntheticDemonstration {
          3.0, Eigen::Vector3d(0.0, -0.012, 0.0)},
         {SyntheticSegment::kDwell, 0.8, {}},
     };
+    const std::vector<Step>& plan = arm == 2 ? assist_plan : arm_plan;
     // The noise-free path, sample by sample.
     io::ArmTrack track;
-    track.name = arm == 0 ? "left" : "right";
+    track.name = arm == 0 ? "left" : arm == 1 ? "right" : "assist";
     SyntheticTruth truth;
     std::vector<Eigen::Vector3d> clean;
     std::vector<double> jaw_clean;
     std::vector<double> press;  // force magnitude per sample [N]
-    Eigen::Vector3d p(0.03 * side, 0.0, 0.10);
+    Eigen::Vector3d p =
+        arm == 2 ? Eigen::Vector3d(0.0, -0.035, 0.10) : Eigen::Vector3d(0.03 * side, 0.0, 0.10);
     double t0 = 0.0, jaw = 0.8, jaw_target = 0.8, jaw_switch = -1.0;
     const Eigen::Vector3d plane_normal =
         Eigen::Vector3d(0.3 * side, 0.2, 1.0).normalized();  // tilted plane of the arcs
