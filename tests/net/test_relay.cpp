@@ -2,6 +2,7 @@
 // thread) with 5 % loss, jitter that reorders, duplication and reordering, plus injected forgeries,
 // replays of captured packets and bit-flipped copies: nothing forged, replayed or corrupted is
 // accepted, every accepted command is one that was sent, and nothing crashes.
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -44,7 +45,7 @@ TEST(RelayTest, HundredThousandPacketsWithAttacks) {
   SlaveEndpoint slave(key, 1, EndpointOptions{10.0, 10.0});
   std::mt19937_64 rng(test::kSeed);
   std::vector<std::uint8_t> accepted(kPackets + 1, 0);
-  std::uint64_t received = 0, bad_content = 0, duplicates_accepted = 0;
+  std::uint64_t received = 0, bad_content = 0, duplicates_accepted = 0, newest = 0;
   std::vector<std::array<std::uint8_t, 128>> captured;
   std::uint64_t forged_sent = 0, replays_sent = 0, flips_sent = 0;
   const auto drain = [&] {
@@ -62,6 +63,7 @@ TEST(RelayTest, HundredThousandPacketsWithAttacks) {
       }
       duplicates_accepted += accepted[c.stamp];
       accepted[c.stamp] = 1;
+      newest = std::max(newest, c.stamp);
     }
   };
   std::array<std::uint8_t, 128> out{};
@@ -94,6 +96,15 @@ TEST(RelayTest, HundredThousandPacketsWithAttacks) {
     if (k % 64 == 0) {
       drain();
       std::this_thread::sleep_for(std::chrono::microseconds(200));  // pace: the relay's buffers are finite
+      // Back-pressure: on a loaded machine the sender runs in bursts while the relay's delays are in
+      // time, so a delayed packet can fall more than the 1024-packet replay window behind and be
+      // refused as too old — right, but not what this test counts. Keep at most 256 packets in
+      // flight (waiting at most 50 ms per pause).
+      const auto cap = std::chrono::steady_clock::now() + std::chrono::milliseconds(50);
+      while (newest + 256 < k && std::chrono::steady_clock::now() < cap) {
+        slave_socket.wait(1);
+        drain();
+      }
     }
   }
   const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
