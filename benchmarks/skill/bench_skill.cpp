@@ -2,6 +2,10 @@
 // sample), at JIGSAWS' 30 Hz and at 1 kHz (with the default 30 ms smoothing), all events; the
 // breakpoint-preserving smoothing; the full segmentation (events, smoothing, the task automaton and
 // extraction of every primitive; issue 6: ≤ 1 µs per sample); instantiation; gesture boundaries.
+#include <cmath>
+#include <random>
+#include <vector>
+
 #include <benchmark/benchmark.h>
 
 #include "bench_support.hpp"
@@ -37,6 +41,26 @@ void BM_DetectDwellsRaw(benchmark::State& state) {
                          benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_DetectDwellsRaw)->Arg(30)->Arg(1000);
+
+// The hard case for the dwell search: a random walk (σ 0.06 mm per millisecond) whose windows sit near
+// the radius, so holds start, fail and resume at random; 20 s at the given rate.
+void BM_DetectDwellsWalk(benchmark::State& state) {
+  const double rate = static_cast<double>(state.range(0));
+  std::mt19937 rng(7);
+  std::normal_distribution<double> walk(0.0, 0.06e-3 * std::sqrt(1000.0 / rate));
+  std::vector<double> t{0.0};
+  std::vector<Eigen::Vector3d> p{Eigen::Vector3d::Zero()};
+  for (int i = 1; i < static_cast<int>(20.0 * rate); ++i) {
+    t.push_back(static_cast<double>(i) / rate);
+    p.push_back(p.back() + Eigen::Vector3d(walk(rng), walk(rng), walk(rng)));
+  }
+  const DwellOptions raw{1.5e-3, 0.2, 0.0};
+  for (auto _ : state) benchmark::DoNotOptimize(detectDwells(t, p, raw));
+  state.counters["ns/sample"] =
+      benchmark::Counter(static_cast<double>(t.size()) * 1e-9,
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_DetectDwellsWalk)->Arg(30)->Arg(1000);
 
 void BM_DetectEvents(benchmark::State& state) {
   SyntheticOptions o;

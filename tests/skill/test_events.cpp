@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -90,24 +91,27 @@ TEST(Dwell, OverlappingWindowsMergeAndOptionsAreChecked) {
 
 // The bound that spares re-checking a dwelling window changes nothing: the same ranges as checking
 // every sample of every window, on generator data at 30 Hz to 1 kHz, raw and smoothed.
-TEST(Dwell, SameAsTheNaiveScan) {
-  const auto naive = [](const std::vector<double>& t, const std::vector<Eigen::Vector3d>& p, double r) {
-    std::vector<SampleRange> out;
-    for (std::size_t i = 0; i < t.size(); ++i) {
-      std::size_t k = i + 1;
-      bool inside = true;
-      for (; k < t.size() && t[k] - t[i] <= 0.2 * (1 + 1e-9); ++k)
-        inside = inside && (p[k] - p[i]).norm() <= r;
-      if (!inside || !(t[k - 1] - t[i] >= 0.2 * (1 - 1e-9))) continue;
-      if (!out.empty() && i < out.back().end) {
-        out.back().end = std::max(out.back().end, k);
-      } else {
-        out.push_back({i, k});
-      }
+// Every window checked sample by sample, overlapping windows merged.
+std::vector<SampleRange> naiveDwells(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& p,
+                                     double r) {
+  std::vector<SampleRange> out;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    std::size_t k = i + 1;
+    bool inside = true;
+    for (; k < t.size() && t[k] - t[i] <= 0.2 * (1 + 1e-9); ++k) inside = inside && (p[k] - p[i]).norm() <= r;
+    if (!inside || !(t.back() - t[i] >= 0.2 * (1 - 1e-9))) continue;  // the recording covers the window
+    if (!out.empty() && i < out.back().end) {
+      out.back().end = std::max(out.back().end, k);
+    } else {
+      out.push_back({i, k});
     }
-    return out;
-  };
-  for (double rate : {30.0, 250.0, 1000.0}) {
+  }
+  return out;
+}
+
+TEST(Dwell, SameAsTheNaiveScan) {
+  const auto naive = naiveDwells;
+  for (double rate : {30.0, 44.0, 250.0, 1000.0}) {
     for (double sigma : {0.0, 0.3e-3}) {
       SyntheticOptions o;
       o.rate = rate;
@@ -126,6 +130,34 @@ TEST(Dwell, SameAsTheNaiveScan) {
           EXPECT_FALSE(fast.empty());
         }
       }
+    }
+  }
+}
+
+// The hard cases for the search that skips starts inside a range: a random walk whose step keeps
+// windows near the radius (holds that start, fail and resume at random), irregular sample times,
+// and short windows (10 samples) as well as long ones (200).
+TEST(Dwell, SameAsTheNaiveScanOnARandomWalk) {
+  std::mt19937 rng(test::kSeed);
+  for (double rate : {50.0, 1000.0}) {
+    for (double step : {0.01e-3, 0.06e-3, 0.1e-3}) {
+      std::normal_distribution<double> walk(0.0, step * std::sqrt(1000.0 / rate));
+      std::uniform_real_distribution<double> jitter(0.5, 1.5);
+      std::vector<double> t{0.0};
+      std::vector<Eigen::Vector3d> p{Eigen::Vector3d::Zero()};
+      for (int i = 1; i < static_cast<int>(20.0 * rate); ++i) {
+        t.push_back(t.back() + jitter(rng) / rate);
+        p.push_back(p.back() + Eigen::Vector3d(walk(rng), walk(rng), walk(rng)));
+      }
+      const std::vector<SampleRange> fast = detectDwells(t, p, DwellOptions{1.5e-3, 0.2, 0.0});
+      const std::vector<SampleRange> slow = naiveDwells(t, p, 1.5e-3);
+      ASSERT_EQ(fast.size(), slow.size()) << rate << " " << step;
+      for (std::size_t j = 0; j < fast.size(); ++j) {
+        EXPECT_EQ(fast[j].begin, slow[j].begin) << rate << " " << step << " " << j;
+        EXPECT_EQ(fast[j].end, slow[j].end) << rate << " " << step << " " << j;
+      }
+      std::printf("rate %.0f Hz, step %.2f mm: %zu dwells\n", rate, step * 1e3, fast.size());
+      EXPECT_GT(fast.size(), 0U) << "the walk must make some windows hold";
     }
   }
 }

@@ -65,12 +65,10 @@ struct Event {
 /// anchor is the *first* sample, not the window's centroid: with the centroid, a
 /// slow drift (10 mm/s: 2 mm per window, every sample within 1 mm of the centroid) counts as a dwell
 /// and the boundary F1 on demonstrations falls from 0.98 to 0.30 (DESIGN.md).
-/// Cost: with few samples per window (≤ 24, e.g. 30 Hz), each start scans until the first sample
-/// outside the radius, and while dwelling a triangle-inequality bound from the previous start spares
-/// the samples already known to be inside; with many (1 kHz), the window's per-axis extremes
-/// (sliding-window minima and maxima) bound every distance from the first sample from above and
-/// below, and only windows the bounds cannot decide are scanned. Both give exactly the answer of
-/// checking every sample of every window.
+/// Cost: each window is scanned from its last sample back (a moving tool fails at once), and inside a
+/// range only the last holding start before the range's end is looked for (window ends grow with their
+/// starts, so no other start can extend the range): a long hold costs one full window per window
+/// length. The answer is exactly that of checking every sample of every window (tested).
 /// @param time sample times [s], strictly increasing
 /// @param position tip positions [m], as many
 /// @param options radius and duration
@@ -88,9 +86,11 @@ struct Event {
     throw InvalidInput("dwell smoothing", "must be non-negative and finite");
   const std::size_t n = time.size();
   std::vector<Eigen::Vector3d> smoothed;
-  if (options.smoothing > 0.0) {
+  const double h = 0.5 * options.smoothing * (1.0 + 1e-9);
+  bool averages = false;  // does any sample have a neighbour within ±h (30 ms at 30 Hz: none)?
+  for (std::size_t i = 1; i < n && !averages; ++i) averages = time[i] - time[i - 1] <= h;
+  if (averages) {
     smoothed.resize(n);
-    const double h = 0.5 * options.smoothing * (1.0 + 1e-9);
     std::size_t lo = 0, hi = 0;  // the samples within ±h of sample i: [lo, hi)
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     for (std::size_t i = 0; i < n; ++i) {
@@ -102,86 +102,49 @@ struct Event {
   const std::vector<Eigen::Vector3d>& path = smoothed.empty() ? position : smoothed;
   const double r2 = options.radius * options.radius;
   const double span = options.duration * (1.0 + 1e-9);  // rounding of t_k − t_i must not drop the last sample
-  std::vector<SampleRange> dwells;
-  // Window i holds (all of [i, k) within the radius of p_i): record it if it is a full window
-  // (the recording reaches t_i + duration), merging overlapping windows (touching ones stay apart).
-  const auto take = [&](std::size_t i, bool inside, std::size_t k) {
-    if (!inside || !(time[k - 1] - time[i] >= options.duration * (1.0 - 1e-9))) return;
-    if (!dwells.empty() && i < dwells.back().end) {
-      dwells.back().end = std::max(dwells.back().end, k);
-    } else {
-      dwells.push_back({i, k});
+  // end[i]: one past the last sample of the window that starts at i (monotone in i).
+  std::vector<std::size_t> end(n);
+  for (std::size_t i = 0, e = 0; i < n; ++i) {
+    if (e < i + 1) e = i + 1;
+    while (e < n && time[e] - time[i] <= span) ++e;
+    end[i] = e;
+  }
+  // Window i holds: it is full (the recording reaches t_i + duration) and every sample of it lies
+  // within the radius of p_i. The scan runs from the window's last sample back, so a moving tool
+  // (whose last sample is the farthest) is rejected at once.
+  const auto holds = [&](std::size_t i) {
+    const std::size_t e = end[i];
+    if (!(time[n - 1] - time[i] >= options.duration * (1.0 - 1e-9))) return false;
+    const Eigen::Vector3d& p = path[i];
+    for (std::size_t k = e - 1; k > i; --k) {
+      if ((path[k] - p).squaredNorm() > r2) return false;
     }
+    return true;
   };
-  const double rate = n > 1 ? static_cast<double>(n - 1) / (time.back() - time.front()) : 1.0;
-  if (options.duration * rate <= 24.0) {
-    // Few samples per window (30 Hz: 6): scan each window up to its first sample outside. While
-    // dwelling, `bound` ≥ max |p_k − p_i| over the samples [i, known_end) already known to be inside
-    // (triangle inequality from the previous anchor: bound' = bound + |p_i − p_{i−1}|), so a dwelling
-    // window only checks its new samples.
-    double bound = -1.0;
-    std::size_t known_end = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d& p = path[i];
-      double m =
-          bound >= 0.0 && i > 0 && i < known_end ? bound + (p - path[i - 1]).norm() : options.radius + 1.0;
-      std::size_t k = i + 1;
-      if (m <= options.radius) {
-        k = known_end;
-      } else {
-        m = 0.0;
-      }
-      bool inside = true;
-      for (; k < n && time[k] - time[i] <= span; ++k) {
-        const double d2 = (path[k] - p).squaredNorm();
-        if (d2 > r2) {
-          inside = false;
+  std::vector<SampleRange> dwells;
+  // A range starts at the first holding window. The windows that start inside it merge into it, and
+  // since window ends grow with their starts, only the *last* holding start before the range's end
+  // can extend it: search it from the end down, jump, repeat. A long hold costs one full window per
+  // window length, and the starts inside a range that do not matter are never checked.
+  for (std::size_t i = 0; i < n;) {
+    if (!holds(i)) {
+      ++i;
+      continue;
+    }
+    std::size_t s = i, e = end[i];
+    for (bool extended = true; extended;) {
+      extended = false;
+      for (std::size_t j = e - 1; j > s; --j) {
+        if (holds(j)) {
+          s = j;
+          e = end[j];
+          extended = true;
           break;
         }
-        if (d2 > m * m) m = std::sqrt(d2);
-      }
-      bound = inside ? m : -1.0;
-      known_end = k;
-      take(i, inside, k);
-    }
-    return dwells;
-  }
-  // Many samples per window (1 kHz: 200): per axis, the window's smallest and largest coordinate
-  // (monotonic queues of indices over the sliding window [i, e)) bound every distance from p_i from
-  // above (the farthest box corner) and from below (the farthest extreme along one axis). Only the
-  // windows the two bounds cannot decide are scanned; the margins keep the answer exactly that of
-  // checking every sample despite rounding.
-  std::vector<std::size_t> queue[6];  // min x, y, z; max x, y, z
-  std::size_t head[6] = {0, 0, 0, 0, 0, 0};
-  for (std::vector<std::size_t>& q : queue) q.reserve(n);
-  const double sure_in = r2 * (1.0 - 1e-12), sure_out = r2 * (1.0 + 1e-12);
-  std::size_t e = 0;  // one past the window's last sample
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d& p = path[i];
-    for (; e < n && time[e] - time[i] <= span; ++e) {
-      for (int a = 0; a < 3; ++a) {
-        std::vector<std::size_t>& lo = queue[a];
-        std::vector<std::size_t>& hi = queue[a + 3];
-        while (lo.size() > head[a] && path[lo.back()](a) >= path[e](a)) lo.pop_back();
-        lo.push_back(e);
-        while (hi.size() > head[a + 3] && path[hi.back()](a) <= path[e](a)) hi.pop_back();
-        hi.push_back(e);
       }
     }
-    double upper = 0.0, lower = 0.0;
-    for (int a = 0; a < 3; ++a) {
-      while (queue[a][head[a]] < i) ++head[a];
-      while (queue[a + 3][head[a + 3]] < i) ++head[a + 3];
-      const double d = std::max(path[queue[a + 3][head[a + 3]]](a) - p(a), p(a) - path[queue[a][head[a]]](a));
-      upper += d * d;
-      lower = std::max(lower, d * d);
-    }
-    bool inside = upper <= sure_in;
-    if (!inside && !(lower > sure_out)) {
-      inside = true;
-      for (std::size_t k = i + 1; k < e && inside; ++k) inside = (path[k] - p).squaredNorm() <= r2;
-    }
-    take(i, inside, e);
+    dwells.push_back({i, e});
+    i = e;  // a window starting at the range's end only touches it: a new range
   }
   return dwells;
 }
