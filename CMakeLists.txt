@@ -23,6 +23,9 @@ find_package(nlohmann_json 3 REQUIRED)
 # Only the `net` module needs it.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET GLOBAL libsodium)
+# The stereo endoscope's calibration files (ROS camera_info YAML): Debian's libyaml-cpp-dev. Only the
+# `drivers` module needs it.
+find_package(yaml-cpp REQUIRED)
 
 # ---------------------------------------------------------------------------------------------------
 # Generated headers
@@ -31,8 +34,8 @@ configure_file(cmake/version.hpp.in "${FULCRUM_GENERATED_INCLUDE_DIR}/fulcrum/co
 
 # ---------------------------------------------------------------------------------------------------
 # One INTERFACE target per module. Include direction (DESIGN.md): core <- kinematics, trajectory, fem,
-# io <- task <- skill; core, kinematics <- vision; fem <- haptics <- net.
-set(FULCRUM_MODULES core kinematics trajectory fem io task skill vision haptics net)
+# io <- task <- skill; core, kinematics <- vision; fem <- haptics <- net; kinematics, vision, net <- drivers.
+set(FULCRUM_MODULES core kinematics trajectory fem io task skill vision haptics net drivers)
 set(fulcrum_deps_core Eigen3::Eigen)
 set(fulcrum_deps_kinematics fulcrum_core nlohmann_json::nlohmann_json)
 set(fulcrum_deps_trajectory fulcrum_core)
@@ -43,6 +46,7 @@ set(fulcrum_deps_skill fulcrum_task fulcrum_trajectory fulcrum_kinematics fulcru
 set(fulcrum_deps_vision fulcrum_core fulcrum_kinematics)
 set(fulcrum_deps_haptics fulcrum_core fulcrum_fem)
 set(fulcrum_deps_net fulcrum_core fulcrum_haptics PkgConfig::SODIUM)
+set(fulcrum_deps_drivers fulcrum_core fulcrum_kinematics fulcrum_vision fulcrum_net yaml-cpp Threads::Threads)
 
 foreach(module IN LISTS FULCRUM_MODULES)
   add_library(fulcrum_${module} INTERFACE)

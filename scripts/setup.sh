@@ -8,6 +8,7 @@ FULCRUM_PACKAGES=(
   libeigen3-dev libsuitesparse-dev   # the library's dependencies (Eigen 3.4, CHOLMOD)
   nlohmann-json3-dev                 # JSON files (system configuration, task definitions)
   libsodium-dev                      # net: the teleoperation link's ChaCha20-Poly1305
+  libyaml-cpp-dev                    # drivers: stereo endoscope calibration (ROS camera_info YAML)
   libboost-graph-dev                 # oracle: Bellman-Ford for the task planner tests
   libgtest-dev libbenchmark-dev      # tests and benchmarks
   liborocos-kdl-dev libvisp-dev      # oracles: KDL (kinematics), ViSP (visual servoing)

@@ -21,6 +21,7 @@ add_subdirectory(skill)
 add_subdirectory(fem)
 add_subdirectory(haptics)
 add_subdirectory(net)
+add_subdirectory(drivers)
 
 # ---- header self-containment: one generated TU per public header, including only that header ----
 file(GLOB_RECURSE fulcrum_public_headers RELATIVE "${PROJECT_SOURCE_DIR}/include"

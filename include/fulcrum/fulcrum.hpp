@@ -3,6 +3,7 @@
 #pragma once
 
 #include "fulcrum/core.hpp"
+#include "fulcrum/drivers.hpp"
 #include "fulcrum/fem.hpp"
 #include "fulcrum/haptics.hpp"
 #include "fulcrum/io.hpp"

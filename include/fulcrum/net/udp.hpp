@@ -33,16 +33,19 @@ class UdpSocket {
  public:
   /// @param port local port (0: any free port)
   /// @param receive_buffer SO_RCVBUF request [bytes]
+  /// @param any_interface bind 0.0.0.0 (to reach hardware on a LAN) instead of 127.0.0.1
   /// @throws InvalidInput naming the call that failed
-  explicit UdpSocket(std::uint16_t port = 0, int receive_buffer = 4 << 20) {
+  explicit UdpSocket(std::uint16_t port = 0, int receive_buffer = 4 << 20, bool any_interface = false) {
     fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
     if (fd_ < 0) throw InvalidInput("socket", std::strerror(errno));
     ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &receive_buffer, sizeof receive_buffer);
     sockaddr_in a = loopback(port);
+    if (any_interface) a.sin_addr.s_addr = htonl(INADDR_ANY);
     if (::bind(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
       const std::string why = std::strerror(errno);
       ::close(fd_);
-      throw InvalidInput("bind to 127.0.0.1:" + std::to_string(port), why);
+      throw InvalidInput(
+          std::string("bind to ") + (any_interface ? "0.0.0.0:" : "127.0.0.1:") + std::to_string(port), why);
     }
     socklen_t len = sizeof a;
     ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
@@ -63,6 +66,29 @@ class UdpSocket {
     const sockaddr_in a = loopback(port);
     const ssize_t n = ::sendto(fd_, data, size, 0, reinterpret_cast<const sockaddr*>(&a), sizeof a);
     return n == static_cast<ssize_t>(size) ? core::Status::kOk : core::Status::kLinkLost;
+  }
+  /// Sends a datagram to an IPv4 endpoint (see `endpoint`).
+  /// @param data bytes
+  /// @param size their number
+  /// @param to destination
+  /// @return `kLinkLost` if the kernel refused it
+  core::Status sendTo(const std::uint8_t* data, std::size_t size, const sockaddr_in& to) noexcept {
+    const ssize_t n = ::sendto(fd_, data, size, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+    return n == static_cast<ssize_t>(size) ? core::Status::kOk : core::Status::kLinkLost;
+  }
+  /// An IPv4 endpoint from dotted-quad text.
+  /// @param host e.g. "192.168.0.20"
+  /// @param port destination port
+  /// @return the address
+  /// @throws InvalidInput for text that is not a dotted-quad IPv4 address
+  static sockaddr_in endpoint(const std::string& host, std::uint16_t port) {
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(port);
+    if (::inet_pton(AF_INET, host.c_str(), &a.sin_addr) != 1) {
+      throw InvalidInput("host '" + host + "'", "is not an IPv4 address (dotted quad)");
+    }
+    return a;
   }
   /// Receives one datagram if one is waiting.
   /// @param out buffer

@@ -1,0 +1,4 @@
+fulcrum_add_test_module(drivers
+  test_mxt.cpp
+  test_devices.cpp)
+target_compile_definitions(fulcrum_test_drivers PRIVATE FULCRUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
