@@ -78,3 +78,28 @@ if(FULCRUM_BUILD_TESTS)
   add_test(NAME example.knot_tying COMMAND fulcrum-knot-tying --rate 30 --out ${CMAKE_CURRENT_BINARY_DIR}/knot-tying-test)
   set_tests_properties(example.knot_tying PROPERTIES LABELS example)
 endif()
+
+# The main demo: the four-arm system on simulated hardware over UDP loopback (README's first command).
+fulcrum_add_example(fulcrum-demo MODULES drivers skill haptics net trajectory vision
+  SOURCES system/demo_main.cpp system/demo_incision.cpp system/demo_knot_tying.cpp system/demo_vision.cpp)
+target_compile_definitions(fulcrum-demo PRIVATE FULCRUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(FULCRUM_BUILD_TESTS)
+  foreach(part a b c)
+    add_test(NAME example.demo_${part}
+      COMMAND fulcrum-demo --part ${part} --quick --out ${CMAKE_CURRENT_BINARY_DIR}/demo-test-${part})
+    set_tests_properties(example.demo_${part} PROPERTIES LABELS example TIMEOUT 300)
+  endforeach()
+endif()
+
+# The PHANToM adapter (examples/drivers/phantom) needs OpenHaptics' HD API: built only where its
+# headers and library are found.
+include(CheckIncludeFileCXX)
+check_include_file_cxx("HD/hd.h" FULCRUM_HAVE_OPENHAPTICS)
+find_library(FULCRUM_OPENHAPTICS_HD HD)
+if(FULCRUM_HAVE_OPENHAPTICS AND FULCRUM_OPENHAPTICS_HD)
+  fulcrum_add_example(fulcrum-phantom-check MODULES drivers SOURCES drivers/phantom/phantom_check_main.cpp)
+  target_link_libraries(fulcrum-phantom-check PRIVATE ${FULCRUM_OPENHAPTICS_HD})
+else()
+  message(STATUS "OpenHaptics (HD/hd.h, libHD) not found: the PHANToM adapter fulcrum-phantom-check is not built; "
+                 "the simulated device (fulcrum/drivers/haptic_device.hpp) stands in")
+endif()

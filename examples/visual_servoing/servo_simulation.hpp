@@ -38,23 +38,23 @@ struct ErrorModel {
 
 /// Loop settings.
 struct LoopSettings {
-  double frame_rate = 30.0;   ///< camera frames per second
-  double duration = 8.0;      ///< simulated time per run [s]
-  double control_rate = 1000.0;  ///< robot interpolation rate [Hz]
+  double frame_rate = 30.0;                  ///< camera frames per second
+  double duration = 8.0;                     ///< simulated time per run [s]
+  double control_rate = 1000.0;              ///< robot interpolation rate [Hz]
   vision::SwitchingOptions<double> servo{};  ///< the servo's options
-  bool record = false;        ///< keep per-frame traces
+  bool record = false;                       ///< keep per-frame traces
 };
 
 /// One frame of a recorded run.
 struct FrameRecord {
-  double t = 0;                   ///< time [s]
-  Vector2d tool_px{0, 0};         ///< tool tip, left image [px] (true projection, noise-free)
-  Vector2d target_px{0, 0};       ///< target, left image [px]
-  double error = 0;               ///< true 3-D tool–target distance [m]
-  double image_error = 0;         ///< servo's normalised image error (IBVS only)
-  double speed = 0;               ///< commanded speed [m/s]
+  double t = 0;              ///< time [s]
+  Vector2d tool_px{0, 0};    ///< tool tip, left image [px] (true projection, noise-free)
+  Vector2d target_px{0, 0};  ///< target, left image [px]
+  double error = 0;          ///< true 3-D tool–target distance [m]
+  double image_error = 0;    ///< servo's normalised image error (IBVS only)
+  double speed = 0;          ///< commanded speed [m/s]
   vision::ServoMode mode = vision::ServoMode::kIdle;  ///< active law
-  double fulcrum_error = 0;       ///< instrument fulcrum error [m]
+  double fulcrum_error = 0;                           ///< instrument fulcrum error [m]
 };
 
 /// The outcome of one run.
@@ -62,17 +62,17 @@ struct RunResult {
   /// Settled with no failure: over the last second the true tip stays within 1.5 mm of its mean
   /// position (PBVS alone settles too, at a biased point).
   bool converged = false;
-  double settle_spread = 0;     ///< largest distance of the true tip from its mean over the last second [m]
+  double settle_spread = 0;      ///< largest distance of the true tip from its mean over the last second [m]
   Status failure = Status::kOk;  ///< first IK or chain failure, if any
-  double final_error = 0;       ///< true 3-D tool–target distance at the end [m]
-  double pbvs_error = 0;        ///< the same at the PBVS → IBVS switch (or the end of a PBVS-only run) [m]
-  double switch_time = -1;      ///< time of the switch [s] (−1: none)
+  double final_error = 0;        ///< true 3-D tool–target distance at the end [m]
+  double pbvs_error = 0;         ///< the same at the PBVS → IBVS switch (or the end of a PBVS-only run) [m]
+  double switch_time = -1;       ///< time of the switch [s] (−1: none)
   /// Command jump at the switch: ‖v − v_PBVS‖/‖v_PBVS‖, v_PBVS what PBVS alone commands on the same frame.
   double max_switch_jump = 0;
-  double worst_fulcrum = 0;     ///< largest fulcrum error over the run [m]
+  double worst_fulcrum = 0;               ///< largest fulcrum error over the run [m]
   kinematics::ArmJoints<double> q_final;  ///< the instrument's joints at the end
   Vector3d deflection{0, 0, 0};           ///< the run's true tip offset in the tip frame [m]
-  std::vector<FrameRecord> frames;  ///< per-frame traces when `LoopSettings::record`
+  std::vector<FrameRecord> frames;        ///< per-frame traces when `LoopSettings::record`
 };
 
 /// The scene: arms, the true stereo endoscope, the endoscope's joint state, the work volume.
@@ -89,14 +89,16 @@ class Scene {
     T.translation() = endoscope_.trocar().p_world_fulcrum + 0.06 * dir;
     kinematics::ArmJoints<double> seed;
     seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
-    if (endoscope_.solve(T, 0.0, seed, q_endoscope_) != Status::kOk) throw InvalidInput("Scene", "endoscope pose unreachable");
+    if (endoscope_.solve(T, 0.0, seed, q_endoscope_) != Status::kOk)
+      throw InvalidInput("Scene", "endoscope pose unreachable");
     // Left camera in the endoscope tip frame: half a baseline to the side, looking along the shaft.
     T_tip_camera_ = Isometry3d::Identity();
     T_tip_camera_.translation() << -0.5 * kBaseline, 0, 0;
     truth_.left.k1 = truth_.right.k1 = -0.25;
     truth_.left.k2 = truth_.right.k2 = 0.08;
     truth_.R_T_L = Isometry3d::Identity();
-    truth_.R_T_L.linear() = Eigen::AngleAxisd(-0.02, Vector3d::UnitY()).toRotationMatrix();  // slight vergence
+    truth_.R_T_L.linear() =
+        Eigen::AngleAxisd(-0.02, Vector3d::UnitY()).toRotationMatrix();  // slight vergence
     truth_.R_T_L.translation() << -kBaseline, 0, 0;
     Isometry3d T_world_tip;
     (void)endoscope_.forward(q_endoscope_, T_world_tip);
@@ -111,6 +113,9 @@ class Scene {
   const Isometry3d& tipToCamera() const { return T_tip_camera_; }
   const Isometry3d& cameraInWorld() const { return T_world_camera_; }
   const vision::StereoRig<double>& trueRig() const { return truth_; }
+  /// Replaces the true stereo rig (e.g. by one loaded from calibration files); the servo's model is
+  /// derived from it per run.
+  void setTrueRig(const vision::StereoRig<double>& rig) { truth_ = rig; }
 
   /// A point in the camera frame at (x, y, z) → world.
   Vector3d cameraToWorld(const Vector3d& p) const { return T_world_camera_ * p; }
@@ -161,11 +166,18 @@ Isometry3d perturbation(Rng& rng, double angle, double offset) {
   return T;
 }
 
+/// The robot of an ideal simulation: it is where it was commanded.
+struct IdealRobot {
+  Status operator()(kinematics::ArmJoints<double>& /*q*/) const { return Status::kOk; }
+};
+
 /// One servo run from a start tip position to a target (both in the world, the start with the wrist
-/// straight), under the given errors; `rng` draws the errors and the pixel noise.
-template <class Rng>
+/// straight), under the given errors; `rng` draws the errors and the pixel noise. `robot(q)` is
+/// called with every 1 kHz joint command and replaces it by the joints the robot reached (a driver
+/// in the loop, e.g. MXT to a controller); a non-`kOk` status ends the run with that failure.
+template <class Rng, class Robot = IdealRobot>
 RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& target, const ErrorModel& em,
-                   const LoopSettings& ls, Rng& rng) {
+                   const LoopSettings& ls, Rng& rng, Robot robot = {}) {
   using vision::ServoMode;
   RunResult out;
   constexpr double kDeg = M_PI / 180.0;
@@ -184,7 +196,8 @@ RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& ta
   truth.left.k2 = truth.right.k2 = em.k2;
   const Isometry3d dx = perturbation(rng, em.extrinsic_angle_deg * kDeg, 0.0);
   model.R_T_L.linear() = dx.linear() * truth.R_T_L.linear();
-  model.R_T_L.translation() = truth.R_T_L.translation() * (1 + (sgn(rng) > 0 ? em.baseline_error : -em.baseline_error));
+  model.R_T_L.translation() =
+      truth.R_T_L.translation() * (1 + (sgn(rng) > 0 ? em.baseline_error : -em.baseline_error));
   const Isometry3d T_tip_camera_model =
       scene.tipToCamera() * perturbation(rng, em.registration_angle_deg * kDeg, em.registration_offset);
   vision::EyeToHandChain<double> chain(scene.endoscope(), T_tip_camera_model, scene.instrument());
@@ -201,7 +214,8 @@ RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& ta
   vision::SwitchingServo<double> servo(model, ls.servo);
   vision::SwitchingOptions<double> shadow_options = ls.servo;
   shadow_options.allow_ibvs = false;
-  vision::SwitchingServo<double> shadow(model, shadow_options);  // PBVS alone on the same frames, until the switch
+  vision::SwitchingServo<double> shadow(model,
+                                        shadow_options);  // PBVS alone on the same frames, until the switch
   std::normal_distribution<double> noise(0, em.noise_px);
   const Isometry3d T_camera_world = scene.cameraInWorld().inverse();
   auto trueTip = [&](const kinematics::ArmJoints<double>& qq) {
@@ -216,6 +230,9 @@ RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& ta
     return sl == Status::kOk && sr == Status::kOk;
   };
 
+  // The commanded joints integrate the servo's rates; the measured ones (what `robot` reports) are
+  // where the tool is: the camera sees them and the chain reads them.
+  kinematics::ArmJoints<double> q_measured = q;
   const int substeps = static_cast<int>(std::lround(ls.control_rate / ls.frame_rate));
   const double dt = 1.0 / ls.control_rate;
   const int frames = static_cast<int>(ls.duration * ls.frame_rate);
@@ -223,8 +240,8 @@ RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& ta
   for (int k = 0; k <= frames; ++k) {
     const double t = k / ls.frame_rate;
     vision::ServoMeasurement<double> m;
-    if ((out.failure = chain.toolInCamera(q, m.tool_in_camera)) != Status::kOk) return out;
-    const Vector3d tip = trueTip(q);
+    if ((out.failure = chain.toolInCamera(q_measured, m.tool_in_camera)) != Status::kOk) return out;
+    const Vector3d tip = trueTip(q_measured);
     m.tool_detected = observe(tip, m.tool_left, m.tool_right);
     m.target_detected = observe(target, m.target_left, m.target_right);
     FrameRecord rec;
@@ -270,8 +287,9 @@ RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& ta
       (void)arm.forward(q, T_tip);
       const Vector3d f = arm.trocar().p_world_fulcrum;
       const Vector3d w = c.tip_twist.tail<3>();
-      const Eigen::Matrix3d R = w.norm() > 0 ? Eigen::AngleAxisd(w.norm() * dt, w.normalized()).toRotationMatrix()
-                                            : Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d R = w.norm() > 0
+                                    ? Eigen::AngleAxisd(w.norm() * dt, w.normalized()).toRotationMatrix()
+                                    : Eigen::Matrix3d::Identity();
       Isometry3d T_next = T_tip;
       T_next.linear() = R * T_tip.linear();
       Isometry3d T_mount;
@@ -281,12 +299,14 @@ RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& ta
       kinematics::ArmJoints<double> next;
       if ((out.failure = arm.solve(T_next, q.instrument(3), q, next)) != Status::kOk) return out;
       q = next;
+      q_measured = q;
+      if ((out.failure = robot(q_measured)) != Status::kOk) return out;
       double fe_now = 0;
       (void)arm.fulcrumError(q, fe_now);
       out.worst_fulcrum = std::max(out.worst_fulcrum, fe_now);
     }
   }
-  const Vector3d tip = trueTip(q);
+  const Vector3d tip = trueTip(q_measured);
   out.final_error = (tip - target).norm();
   if (out.switch_time < 0) out.pbvs_error = out.final_error;
   Vector3d mean = Vector3d::Zero();

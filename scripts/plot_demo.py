@@ -1,0 +1,130 @@
+#!/usr/bin/python3
+"""Figures of fulcrum-demo's output (whichever parts ran):
+demo_a_incision.png — the force displayed on the master during the teleoperated incision over the
+150 ms round trip, without and with force prediction, against the undelayed run; the tissue's force
+at the slave in grey;
+demo_b_knot_tying.png — the three arms' planned and executed (through MXT) tip paths;
+demo_c_visual_guidance.png — the servo's 3-D error to the laser dot over time (log scale, coloured
+by PBVS / IBVS), the tool's path in the left image, and the needle point's path while piercing.
+Uses Debian's matplotlib (/usr/bin/python3).
+
+usage: /usr/bin/python3 scripts/plot_demo.py OUT_DIR
+"""
+import csv
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def col(rs, key):
+    return np.array([float(r[key]) for r in rs])
+
+
+def incision(out):
+    rs = rows(out + "/a_incision.csv")
+    fig, ax = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    styles = {"undelayed": ("k", "-"), "prediction off": ("tab:red", "-"), "prediction on": ("tab:blue", "-")}
+    for name, (c, ls) in styles.items():
+        r = [x for x in rs if x["run"] == name]
+        if not r:
+            continue
+        t = col(r, "t")
+        ax[0].plot(t, col(r, "displayed"), color=c, ls=ls, lw=1.2, label=f"displayed, {name}")
+        if name != "undelayed":
+            ax[0].plot(t, col(r, "tissue"), color=c, lw=0.6, alpha=0.35)
+        ax[1].plot(t, 1e3 * col(r, "depth"), color=c, lw=1.0, label=name)
+    ax[0].set_ylabel("force along the shaft [N]")
+    ax[0].set_title("(a) teleoperated incision, 150 ms round trip (faint: the tissue's force at the slave)")
+    ax[0].legend(fontsize=8)
+    ax[1].set_ylabel("commanded depth below the surface [mm]")
+    ax[1].set_xlabel("time [s]")
+    ax[1].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out + "/demo_a_incision.png", dpi=110)
+    plt.close(fig)
+
+
+def knot(out):
+    rs = rows(out + "/b_knot_tying.csv")
+    fig = plt.figure(figsize=(9, 6.5))
+    ax = fig.add_subplot(projection="3d")
+    colors = {"left": "tab:blue", "right": "tab:green", "assist": "tab:orange"}
+    for arm in sorted({r["arm"] for r in rs}):
+        r = [x for x in rs if x["arm"] == arm]
+        c = colors.get(arm, "k")
+        ax.plot(1e3 * col(r, "plan_x"), 1e3 * col(r, "plan_y"), 1e3 * col(r, "plan_z"), color=c, lw=2.5, alpha=0.3,
+                label=f"{arm}: plan")
+        ax.plot(1e3 * col(r, "x"), 1e3 * col(r, "y"), 1e3 * col(r, "z"), color=c, lw=0.9, label=f"{arm}: executed (MXT)")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.set_zlabel("z [mm]")
+    ax.set_title("(b) knot tying learned from a demonstration, executed on three arms")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out + "/demo_b_knot_tying.png", dpi=110)
+    plt.close(fig)
+
+
+def vision(out):
+    rs = rows(out + "/c_servo.csv")
+    fig, ax = plt.subplots(1, 3, figsize=(13, 4.2))
+    t, e = col(rs, "t"), 1e3 * col(rs, "error")
+    modes = np.array([r["mode"] for r in rs])
+    for m, c in (("PBVS", "tab:orange"), ("IBVS", "tab:blue"), ("idle", "0.6")):
+        k = modes == m
+        if k.any():
+            ax[0].semilogy(t[k], np.maximum(e[k], 1e-3), ".", ms=3, color=c, label=m)
+    ax[0].set_xlabel("time [s]")
+    ax[0].set_ylabel("tool tip to laser dot [mm]")
+    ax[0].set_title("(c) servo error decay")
+    ax[0].legend(fontsize=8)
+    ax[1].plot(col(rs, "tool_u"), col(rs, "tool_v"), "-", color="tab:blue", lw=1, label="tool tip")
+    ax[1].plot(col(rs, "target_u")[-1:], col(rs, "target_v")[-1:], "r*", ms=12, label="laser dot")
+    ax[1].set_xlim(0, 640)
+    ax[1].set_ylim(480, 0)
+    ax[1].set_xlabel("u [px]")
+    ax[1].set_ylabel("v [px]")
+    ax[1].set_title("left image")
+    ax[1].legend(fontsize=8)
+    if os.path.exists(out + "/c_piercing.csv"):
+        p = rows(out + "/c_piercing.csv")
+        pts = 1e3 * np.array([[float(r["x"]), float(r["y"]), float(r["z"])] for r in p])
+        arc = np.array([r["phase"] == "arc" for r in p])
+        # The needle's plane: the arc's best-fit plane (its two principal directions).
+        c = pts[arc].mean(axis=0)
+        _, _, vt = np.linalg.svd(pts[arc] - c)
+        uv = (pts - c) @ vt[:2].T
+        ax[2].plot(uv[~arc, 0], uv[~arc, 1], color="0.5", label="approach")
+        ax[2].plot(uv[arc, 0], uv[arc, 1], color="tab:red", label="arc (needle point)")
+        ax[2].set_aspect("equal")
+        ax[2].set_xlabel("in the needle's plane [mm]")
+        ax[2].set_ylabel("[mm]")
+        ax[2].set_title("needle point while piercing")
+        ax[2].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out + "/demo_c_visual_guidance.png", dpi=110)
+    plt.close(fig)
+
+
+def main():
+    out = sys.argv[1] if len(sys.argv) > 1 else "out/demo"
+    drawn = []
+    for name, f in (("a_incision.csv", incision), ("b_knot_tying.csv", knot), ("c_servo.csv", vision)):
+        if os.path.exists(os.path.join(out, name)):
+            f(out)
+            drawn.append(name)
+    print("figures written to", out, "(" + ", ".join(d.split(".")[0] for d in drawn) + ")")
+
+
+if __name__ == "__main__":
+    main()
