@@ -51,11 +51,20 @@ bool partC(const Options& o, std::string& report) {
   std::printf("  part c: stereo servo to the laser dot through MXT ...\n");
   std::fflush(stdout);
   PatientSideArm hw(q0);
+  // The fourth arm: the endoscope holds the camera still behind its own MXT link.
+  PatientSideArm endoscope(scene.endoscopeJoints());
+  double camera_drift = 0;
+  const auto robots = [&](kinematics::ArmJoints<double>& q) {
+    kinematics::ArmJoints<double> e = scene.endoscopeJoints();
+    if (endoscope.track(e) != Status::kOk) return Status::kLinkLost;
+    camera_drift = std::max(camera_drift, (e.robot - scene.endoscopeJoints().robot).cwiseAbs().maxCoeff());
+    return hw.track(q);
+  };
   servo::LoopSettings ls;
   ls.duration = o.quick ? 5.0 : 8.0;
   ls.record = true;
-  const servo::RunResult r = servo::runServo(scene, start, target, servo::ErrorModel{}, ls, rng,
-                                             [&](kinematics::ArmJoints<double>& q) { return hw.track(q); });
+  const servo::RunResult r = servo::runServo(scene, start, target, servo::ErrorModel{}, ls, rng, robots);
+  endoscope.finish();
   std::ofstream csv(o.out + "/c_servo.csv");
   csv << "t,error,image_error,mode,tool_u,tool_v,target_u,target_v\n";
   for (const servo::FrameRecord& f : r.frames) {
@@ -82,6 +91,12 @@ bool partC(const Options& o, std::string& report) {
       1e3 * (start - target).norm(), r.switch_time, 1e3 * r.pbvs_error, 1e3 * r.final_error, r.worst_fulcrum,
       hw.stats().mxt_cycles, hw.stats().refused, hw.stats().limited, 100 * hw.stats().peak_speed.maxCoeff(),
       peakJoint(hw.stats()));
+  report += line;
+  std::snprintf(line, sizeof line,
+                "    endoscope arm held still through its own MXT link: %ld cycles, %ld refused, joints "
+                "within %.1e rad "
+                "of the hold (float32 on the wire)\n",
+                endoscope.stats().mxt_cycles, endoscope.stats().refused, camera_drift);
   report += line;
   // The piercing: re-orient so the needle's point is on the reached point, turn it through the tissue.
   core::Isometry3d T_tip = core::Isometry3d::Identity();
