@@ -155,10 +155,11 @@ inline float getF32(const std::uint8_t* p) noexcept {
 }
 
 inline bool finiteBlock(std::uint16_t type, const MxtData& d) noexcept {
-  const int floats = type == static_cast<std::uint16_t>(MxtDataType::kPose)    ? 8
-                     : type == static_cast<std::uint16_t>(MxtDataType::kJoint) ? 8
-                                                                               : 0;
-  for (int i = 0; i < floats; ++i) {
+  // Pose and joint blocks both open with eight float32 (the pose's flags follow as integers).
+  if (type != static_cast<std::uint16_t>(MxtDataType::kPose) &&
+      type != static_cast<std::uint16_t>(MxtDataType::kJoint))
+    return true;
+  for (int i = 0; i < 8; ++i) {
     if (!std::isfinite(getF32(d.data() + 4 * i))) return false;
   }
   return true;
@@ -300,27 +301,13 @@ inline constexpr std::uint32_t kFlagRight = 4U;    ///< the wrist centre in fron
 inline constexpr std::uint32_t kFlagAbove = 2U;    ///< elbow above the line shoulder → wrist centre
 inline constexpr std::uint32_t kFlagNonFlip = 1U;  ///< J5 ≥ 0
 
-/// The structural flags of a joint configuration, by their geometric definitions: *right* when the
-/// wrist centre lies in front of the J1 axis in the arm's vertical plane (the direction θ1 points
-/// to), *above* when the forearm turns away from the front as seen from the upper arm (a function
-/// of θ3 and the elbow offset only: the OPW elbow branch), *non-flip* when the model angle θ5 ≥ 0.
-/// The controller's usual home flags, 7 (right, above, non-flip), are those of the arm folded
-/// forward (J2 = 0, J3 = 90°, J5 = 90°). FLG2 holds, per joint, the number of whole turns of the
-/// angle beyond (−π, π] as a signed nibble (J1 in bits 0–3, J6 in bits 20–23).
-/// @param p arm geometry (model angles θ = sign·q − offset)
-/// @param q joint angles [rad]
-/// @param[out] flg1 FLG1
-/// @param[out] flg2 FLG2
-/// @return `kNonFiniteInput` for NaN joints
+namespace detail {
+
+// FLG1 and FLG2 of joints q whose flange pose T is already known.
 template <class Scalar>
-[[nodiscard]] inline Status structuralFlags(const kinematics::OpwParameters<Scalar>& p,
-                                            const kinematics::JointVector<Scalar>& q, std::uint32_t& flg1,
-                                            std::uint32_t& flg2) noexcept {
-  if (!core::allFinite(q)) return Status::kNonFiniteInput;
-  core::Isometry3<Scalar> T;
-  if (const Status s = kinematics::forward(p, q, T); s != Status::kOk) return s;
-  std::array<Scalar, 6> th{};
-  for (int i = 0; i < 6; ++i) th[static_cast<std::size_t>(i)] = p.signs[i] * q(i) - p.offsets[i];
+inline void flagsOf(const kinematics::OpwParameters<Scalar>& p, const kinematics::JointVector<Scalar>& q,
+                    const core::Isometry3<Scalar>& T, std::uint32_t& flg1, std::uint32_t& flg2) noexcept {
+  const std::array<Scalar, 6> th = kinematics::detail::modelAngles(p, q);
   const core::Vector3<Scalar> C = T.translation() - p.c4 * T.linear().col(2);  // wrist centre
   const Scalar front = C.x() * std::cos(th[0]) + C.y() * std::sin(th[0]);
   // Upper arm along z at θ2 = 0, forearm (a2, c3) turned by θ2 + θ3: the forearm's turn relative
@@ -337,6 +324,29 @@ template <class Scalar>
   }
   flg1 = f;
   flg2 = turns;
+}
+
+}  // namespace detail
+
+/// The structural flags of a joint configuration, by their geometric definitions: *right* when the
+/// wrist centre lies in front of the J1 axis in the arm's vertical plane (the direction θ1 points
+/// to), *above* when the forearm turns away from the front as seen from the upper arm (a function
+/// of θ3 and the elbow offset only: the OPW elbow branch), *non-flip* when the model angle θ5 ≥ 0.
+/// The controller's usual home flags, 7 (right, above, non-flip), are those of the arm folded
+/// forward (J2 = 0, J3 = 90°, J5 = 90°). FLG2 holds, per joint, the number of whole turns of the
+/// angle beyond (−π, π] as a signed nibble (J1 in bits 0–3, J6 in bits 20–23).
+/// @param p arm geometry (model angles θ = sign·q − offset)
+/// @param q joint angles [rad]
+/// @param[out] flg1 FLG1
+/// @param[out] flg2 FLG2
+/// @return `kNonFiniteInput` for NaN joints
+template <class Scalar>
+[[nodiscard]] inline Status structuralFlags(const kinematics::OpwParameters<Scalar>& p,
+                                            const kinematics::JointVector<Scalar>& q, std::uint32_t& flg1,
+                                            std::uint32_t& flg2) noexcept {
+  core::Isometry3<Scalar> T;
+  if (const Status s = kinematics::forward(p, q, T); s != Status::kOk) return s;
+  detail::flagsOf(p, q, T, flg1, flg2);
   return Status::kOk;
 }
 
@@ -351,7 +361,7 @@ template <class Scalar>
   core::Isometry3<Scalar> T;
   if (const Status s = kinematics::forward(p, q, T); s != Status::kOk) return s;
   std::uint32_t f1 = 0, f2 = 0;
-  if (const Status s = structuralFlags(p, q, f1, f2); s != Status::kOk) return s;
+  detail::flagsOf(p, q, T, f1, f2);
   const auto& R = T.linear();
   MxtPose out;
   for (int i = 0; i < 3; ++i)
@@ -392,7 +402,8 @@ template <class Scalar>
   for (std::size_t b = 0; b < 8; ++b) {
     if (!sol.valid[b]) continue;
     std::uint32_t f1 = 0, f2 = 0;
-    if (structuralFlags(p, sol.q[b], f1, f2) != Status::kOk || f1 != (pose.flg1 & 7U)) continue;
+    detail::flagsOf(p, sol.q[b], T, f1, f2);  // every valid branch reaches T
+    if (f1 != (pose.flg1 & 7U)) continue;
     kinematics::JointVector<Scalar> out = sol.q[b];
     for (int i = 0; i < 6; ++i) {
       const std::uint32_t nib = (pose.flg2 >> (4U * static_cast<unsigned>(i))) & 0xFU;
