@@ -111,6 +111,8 @@ if(FULCRUM_INSTALL)
   set(FULCRUM_CMAKE_DIR "${CMAKE_INSTALL_DATADIR}/fulcrum/cmake")
   install(DIRECTORY include/ DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
   install(DIRECTORY "${FULCRUM_GENERATED_INCLUDE_DIR}/" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+  # Trained parameter files (the skill module's boundary scorer), for skill::loadBoundaryScorer.
+  install(DIRECTORY data/ DESTINATION "${CMAKE_INSTALL_DATADIR}/fulcrum")
   list(TRANSFORM FULCRUM_MODULES PREPEND fulcrum_ OUTPUT_VARIABLE fulcrum_module_targets)
   install(TARGETS fulcrum_fulcrum ${fulcrum_module_targets} EXPORT fulcrumTargets)
   install(EXPORT fulcrumTargets NAMESPACE fulcrum:: DESTINATION "${FULCRUM_CMAKE_DIR}")

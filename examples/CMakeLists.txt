@@ -61,15 +61,35 @@ if(FULCRUM_BUILD_TESTS)
 endif()
 
 fulcrum_add_example(fulcrum-segment MODULES skill io SOURCES knot_tying/segment_main.cpp)
+target_compile_definitions(fulcrum-segment PRIVATE
+  FULCRUM_SEGMENTER_MODEL="${PROJECT_SOURCE_DIR}/data/skill/jigsaws_boundary_scorer.json")
+fulcrum_add_example(fulcrum-train-segmenter MODULES skill SOURCES knot_tying/train_segmenter_main.cpp)
 if(FULCRUM_BUILD_TESTS)
   add_test(NAME example.segment_write COMMAND fulcrum-segment --write-synthetic ${CMAKE_CURRENT_BINARY_DIR}/segment-test)
   add_test(NAME example.segment
     COMMAND fulcrum-segment ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Knot_Tying_S001.txt
-            ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Knot_Tying_S001.transcription.txt --min-f1 0.9)
+            ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Knot_Tying_S001.transcription.txt --events --min-f1 0.9)
+  add_test(NAME example.segment_scorer
+    COMMAND fulcrum-segment ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Knot_Tying_S001.txt
+            ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Knot_Tying_S001.transcription.txt)
   add_test(NAME example.segment_malformed COMMAND fulcrum-segment ${PROJECT_SOURCE_DIR}/README.md)
+  add_test(NAME example.segment_bad_number COMMAND fulcrum-segment x.txt --rate 30abc)
   set_tests_properties(example.segment_write PROPERTIES FIXTURES_SETUP segment_data LABELS example)
-  set_tests_properties(example.segment PROPERTIES FIXTURES_REQUIRED segment_data LABELS example)
-  set_tests_properties(example.segment_malformed PROPERTIES WILL_FAIL TRUE LABELS example)
+  set_tests_properties(example.segment example.segment_scorer PROPERTIES FIXTURES_REQUIRED segment_data LABELS example)
+  set_tests_properties(example.segment_malformed example.segment_bad_number PROPERTIES WILL_FAIL TRUE LABELS example)
+  # Real recordings: JIGSAWS knot tying beside the checkout (../shared/data/jigsaws), when present.
+  set(FULCRUM_JIGSAWS_KNOT_TYING "${PROJECT_SOURCE_DIR}/../shared/data/jigsaws/Knot_Tying")
+  if(EXISTS "${FULCRUM_JIGSAWS_KNOT_TYING}/transcriptions")
+    add_test(NAME example.segment_jigsaws
+      COMMAND fulcrum-segment --jigsaws ${FULCRUM_JIGSAWS_KNOT_TYING} --min-f1 0.75
+              --out ${CMAKE_CURRENT_BINARY_DIR}/segment-jigsaws.json)
+    add_test(NAME example.train_segmenter_reproduces
+      COMMAND fulcrum-train-segmenter ${FULCRUM_JIGSAWS_KNOT_TYING} --no-loso
+              --check ${PROJECT_SOURCE_DIR}/data/skill/jigsaws_boundary_scorer.json)
+    set_tests_properties(example.segment_jigsaws example.train_segmenter_reproduces PROPERTIES LABELS example)
+  else()
+    message(STATUS "fulcrum: ${FULCRUM_JIGSAWS_KNOT_TYING} not found: the JIGSAWS example tests are not added")
+  endif()
 endif()
 
 fulcrum_add_example(fulcrum-knot-tying MODULES skill io kinematics task SOURCES knot_tying/knot_tying_main.cpp)

@@ -3,7 +3,10 @@
 // breakpoint-preserving smoothing; the full segmentation (events, smoothing, the task automaton and
 // extraction of every primitive; issue 6: ≤ 1 µs per sample); instantiation; gesture boundaries.
 #include <cmath>
+#include <fstream>
+#include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -141,6 +144,43 @@ void BM_SegmentGestures(benchmark::State& state) {
   perSample(state, 2 * g.demo.arms[0].size());
 }
 BENCHMARK(BM_SegmentGestures);
+
+// The learned boundary scorer on a real recording (JIGSAWS Knot_Tying_B001, 1735 frames at 30 Hz,
+// both slave arms) with the shipped parameter file; per frame. Issue 19: ≤ 1 µs per sample.
+const fulcrum::io::Demonstration* jigsawsB001() {
+  static const std::optional<fulcrum::io::Demonstration> demo =
+      []() -> std::optional<fulcrum::io::Demonstration> {
+    std::ifstream in(std::string(FULCRUM_SOURCE_DIR) +
+                     "/../shared/data/jigsaws/Knot_Tying/kinematics/AllGestures/Knot_Tying_B001.txt");
+    if (!in) return std::nullopt;
+    return fulcrum::io::readJigsawsKinematics(in, "B001").slaves();
+  }();
+  return demo ? &*demo : nullptr;
+}
+
+void BM_BoundaryScorerJigsaws(benchmark::State& state) {
+  const fulcrum::io::Demonstration* demo = jigsawsB001();
+  if (demo == nullptr) {
+    state.SkipWithError("JIGSAWS knot tying not found beside the checkout (../shared/data/jigsaws)");
+    return;
+  }
+  const BoundaryScorer s =
+      loadBoundaryScorer(std::string(FULCRUM_SOURCE_DIR) + "/data/skill/jigsaws_boundary_scorer.json");
+  for (auto _ : state) benchmark::DoNotOptimize(segmentWithScorer(*demo, s));
+  perSample(state, demo->arms[0].size());
+}
+BENCHMARK(BM_BoundaryScorerJigsaws);
+
+void BM_BoundaryFeaturesJigsaws(benchmark::State& state) {
+  const fulcrum::io::Demonstration* demo = jigsawsB001();
+  if (demo == nullptr) {
+    state.SkipWithError("JIGSAWS knot tying not found beside the checkout (../shared/data/jigsaws)");
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(boundaryFeatures(*demo));
+  perSample(state, demo->arms[0].size());
+}
+BENCHMARK(BM_BoundaryFeaturesJigsaws);
 
 }  // namespace
 

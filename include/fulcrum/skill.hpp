@@ -6,6 +6,7 @@
 /// segmentation of JIGSAWS recordings, and the synthetic demonstration generator with ground truth.
 #pragma once
 
+#include "fulcrum/skill/boundary_scorer.hpp"
 #include "fulcrum/skill/events.hpp"
 #include "fulcrum/skill/extraction.hpp"
 #include "fulcrum/skill/flow_field.hpp"

@@ -5,10 +5,12 @@
 /// `InvalidInput` naming the file and line.
 #pragma once
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <filesystem>
 #include <istream>
 #include <ostream>
 #include <string>
@@ -347,6 +349,46 @@ struct JigsawsGesture {
     out.push_back(std::move(g));
   }
   if (out.empty()) throw InvalidInput(detail::where(name, number), "no gestures");
+  return out;
+}
+
+/// The files of one JIGSAWS trial.
+struct JigsawsTrialFiles {
+  std::string name;           ///< e.g. "Knot_Tying_B001"
+  std::string subject;        ///< e.g. "B": the letters between the last '_' and the trial number
+  std::string kinematics;     ///< `kinematics/AllGestures/<name>.txt`
+  std::string transcription;  ///< `transcriptions/<name>.txt`
+};
+
+/// The trials of a JIGSAWS task folder (e.g. `.../Knot_Tying`) that have both a kinematics file
+/// and a transcription, in name order.
+/// @param dir the task folder, holding `kinematics/AllGestures/` and `transcriptions/`
+/// @throws InvalidInput when either sub-folder is missing, or a trial name has no subject letters
+///         followed by a trial number (`<task>_<subject><digits>`)
+[[nodiscard]] inline std::vector<JigsawsTrialFiles> findJigsawsTrials(const std::string& dir) {
+  namespace fs = std::filesystem;
+  const fs::path kin = fs::path(dir) / "kinematics" / "AllGestures", tr = fs::path(dir) / "transcriptions";
+  std::error_code ec;
+  if (!fs::is_directory(kin, ec) || !fs::is_directory(tr, ec))
+    throw InvalidInput(dir,
+                       "is not a JIGSAWS task folder (needs kinematics/AllGestures/ and transcriptions/)");
+  std::vector<JigsawsTrialFiles> out;
+  for (const fs::directory_entry& e : fs::directory_iterator(tr, ec)) {
+    if (!e.is_regular_file() || e.path().extension() != ".txt") continue;
+    const std::string name = e.path().stem().string();
+    const fs::path k = kin / (name + ".txt");
+    if (!fs::is_regular_file(k, ec)) continue;
+    const std::size_t us = name.rfind('_');
+    std::size_t d = name.size();
+    while (d > 0 && name[d - 1] >= '0' && name[d - 1] <= '9') --d;
+    const std::size_t b = us == std::string::npos ? 0 : us + 1;
+    if (d == name.size() || d <= b)
+      throw InvalidInput((tr / (name + ".txt")).string(), "trial name is not <task>_<subject><number>");
+    out.push_back({name, name.substr(b, d - b), k.string(), e.path().string()});
+  }
+  if (ec) throw InvalidInput(dir, "cannot be listed: " + ec.message());
+  std::sort(out.begin(), out.end(),
+            [](const JigsawsTrialFiles& a, const JigsawsTrialFiles& b) { return a.name < b.name; });
   return out;
 }
 

@@ -200,8 +200,9 @@ struct Event {
 }
 
 /// Boundary agreement of detected against true event times: a true boundary is found when a detected
-/// one lies within `tolerance`, each detected boundary matching at most one true one (greedy in time
-/// order, nearest first).
+/// one lies within `tolerance`, each detected boundary matching at most one true one. The matching is
+/// a maximum one-to-one matching (both in time order, each true boundary takes the earliest unused
+/// detected one within its window: for equal windows on a line this matches the most pairs).
 struct BoundaryScore {
   double precision = 0.0;       ///< matched / detected
   double recall = 0.0;          ///< matched / true
@@ -209,7 +210,7 @@ struct BoundaryScore {
   std::vector<double> offsets;  ///< detected − true time of each match [s]
 };
 
-/// Scores detected boundary times against true ones (both sorted or not).
+/// Scores detected boundary times against true ones (both sorted or not). O(n log n).
 /// @param detected detected times [s]
 /// @param truth true times [s]
 /// @param tolerance match window ± [s]
@@ -217,19 +218,12 @@ struct BoundaryScore {
                                                    double tolerance) {
   std::sort(detected.begin(), detected.end());
   std::sort(truth.begin(), truth.end());
-  std::vector<char> used(detected.size(), 0);
   BoundaryScore s;
-  for (double t : truth) {
-    std::size_t best = detected.size();
-    double best_d = tolerance;
-    for (std::size_t j = 0; j < detected.size(); ++j) {
-      const double d = std::abs(detected[j] - t);
-      if (!used[j] && d <= best_d) best = j, best_d = d;
-    }
-    if (best < detected.size()) {
-      used[best] = 1;
-      s.offsets.push_back(detected[best] - t);
-    }
+  std::size_t j = 0;
+  for (const double t : truth) {
+    // A detected time before t - tolerance is before every later window as well.
+    while (j < detected.size() && detected[j] < t - tolerance) ++j;
+    if (j < detected.size() && detected[j] <= t + tolerance) s.offsets.push_back(detected[j++] - t);
   }
   const double m = static_cast<double>(s.offsets.size());
   s.precision = detected.empty() ? 0.0 : m / static_cast<double>(detected.size());
