@@ -4,6 +4,7 @@ demo_a_incision.png — the force displayed on the master during the teleoperate
 150 ms round trip, without and with force prediction, against the undelayed run; the tissue's force
 at the slave in grey;
 demo_b_knot_tying.png — the three arms' planned and executed (through MXT) tip paths;
+demo_b_real_knot_tying.png — the same for the knot learned from a real JIGSAWS recording (two arms);
 demo_c_visual_guidance.png — the servo's 3-D error to the laser dot over time (log scale, coloured
 by PBVS / IBVS), the tool's path in the left image, and the needle point's path while piercing.
 Uses Debian's matplotlib (/usr/bin/python3).
@@ -54,8 +55,8 @@ def incision(out):
     plt.close(fig)
 
 
-def knot(out):
-    rs = rows(out + "/b_knot_tying.csv")
+def knot(out, name="b_knot_tying", title="(b) knot tying learned from a demonstration, executed on three arms"):
+    rs = rows(out + "/" + name + ".csv")
     fig = plt.figure(figsize=(9, 6.5))
     ax = fig.add_subplot(projection="3d")
     colors = {"left": "tab:blue", "right": "tab:green", "assist": "tab:orange"}
@@ -68,11 +69,15 @@ def knot(out):
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     ax.set_zlabel("z [mm]")
-    ax.set_title("(b) knot tying learned from a demonstration, executed on three arms")
+    ax.set_title(title)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(out + "/demo_b_knot_tying.png", dpi=110)
+    fig.savefig(out + "/demo_" + name + ".png", dpi=110)
     plt.close(fig)
+
+
+def knot_real(out):
+    knot(out, "b_real_knot_tying", "(b) knot tying learned from a real da Vinci recording (JIGSAWS), executed on two arms")
 
 
 def vision(out):
@@ -119,7 +124,8 @@ def vision(out):
 def main():
     out = sys.argv[1] if len(sys.argv) > 1 else "out/demo"
     drawn = []
-    for name, f in (("a_incision.csv", incision), ("b_knot_tying.csv", knot), ("c_servo.csv", vision)):
+    for name, f in (("a_incision.csv", incision), ("b_knot_tying.csv", knot), ("b_real_knot_tying.csv", knot_real),
+                    ("c_servo.csv", vision)):
         if os.path.exists(os.path.join(out, name)):
             f(out)
             drawn.append(name)

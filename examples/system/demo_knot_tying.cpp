@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -18,57 +20,18 @@
 
 namespace fulcrum::examples::system {
 
-// ------------------------------------------------------------------------------------------------
-// (b) Knot tying: learned, instantiated, executed on three arms.
-
-bool partB(const Options& o, std::string& report) {
-  const task::Task task = task::loadTask(FULCRUM_SOURCE_DIR "/examples/knot_tying/demonstration3.task.json");
-  skill::SyntheticOptions so;
-  so.rate = o.quick ? 30.0 : 100.0;
-  so.noise = 0.2e-3;
-  so.seed = o.seed;
-  so.right_last = skill::SyntheticOptions::RightLast::kFollow;
-  so.assist = true;
-  so.follow_rotation = Eigen::AngleAxisd(0.5, Vector3d(0.2, 0.3, 1.0).normalized()).toRotationMatrix();
-  const skill::SyntheticDemonstration demo = skill::makeSyntheticDemonstration(so);
-  skill::Environment demo_env;
-  demo_env.objects["site"] = Eigen::Isometry3d::Identity();
-  const skill::LearnResult learnt = skill::learn(task, demo.demo, demo_env);
-  if (!learnt.ok) {
-    report += "(b) knot tying: the demonstration was rejected: " + learnt.reason + "\n";
-    return false;
-  }
-  skill::saveKnowledgeBase(learnt.knowledge, o.out + "/b_knowledge.json");
-  const skill::KnowledgeBase kb = skill::loadKnowledgeBase(o.out + "/b_knowledge.json");
-  skill::Environment patient;
-  Eigen::Isometry3d site = Eigen::Isometry3d::Identity();
-  site.linear() = Eigen::AngleAxisd(0.2, Vector3d::UnitZ()).toRotationMatrix();
-  site.translation() << 0.005, 0.02, -0.165;
-  patient.objects["site"] = site;
-  const kinematics::SystemConfig cfg = kinematics::SystemConfig::paperDefault();
-  skill::TrocarFeasibility trocars(cfg);
-  skill::InstantiationOptions io;
-  io.feasibility = std::ref(trocars);
-  const skill::Instantiation inst = skill::instantiate(kb, patient, io);
-  if (!inst.feasible) {
-    report += "(b) knot tying: the instantiation is not trocar-feasible\n";
-    return false;
-  }
+// Executes every arm of an instantiation through its trocar IK, wrist servos and MXT link; writes
+// every tenth sample to `csv_path` and a line per arm to `lines`. True when no target was refused
+// and every arm tracked its plan within 5 mm with the shaft through its fulcrum.
+bool executeOnMxt(const skill::Instantiation& inst, const kinematics::SystemConfig& cfg,
+                  const std::string& csv_path, std::string& lines) {
   std::printf("  part b: executing %zu arms × %zu samples through MXT ...\n", inst.arms.size(),
               inst.time.size());
   std::fflush(stdout);
-  std::ofstream csv(o.out + "/b_knot_tying.csv");
+  std::ofstream csv(csv_path);
   csv << "arm,t,plan_x,plan_y,plan_z,x,y,z\n";
   char line[400];
-  std::snprintf(line, sizeof line,
-                "(b) knot tying: demonstration (%.0f Hz, 3 arms) segmented into %zu primitives, knowledge "
-                "base saved and "
-                "loaded, instantiated at a site moved %.0f mm and turned 0.2 rad; makespan %.2f s\n",
-                so.rate, learnt.segmentation.segments.size(), 1e3 * site.translation().norm(),
-                inst.schedule.makespan);
-  std::string lines = line;
   bool ok = true;
-  const Clock::time_point t0 = Clock::now();
   for (const skill::ArmTrajectory& a : inst.arms) {
     const kinematics::Arm<double> arm = cfg.makeArm(armIndex(cfg, a.track));
     kinematics::ArmJoints<double> q;
@@ -107,10 +70,188 @@ bool partB(const Options& o, std::string& report) {
     lines += line;
     ok = ok && st.refused == 0 && worst < 5e-3 && worst_fulcrum < 1e-4;
   }
+  return ok;
+}
+
+// The patient's suture site in the gantry's world: moved and turned from the demonstration's.
+Eigen::Isometry3d patientSite() {
+  Eigen::Isometry3d site = Eigen::Isometry3d::Identity();
+  site.linear() = Eigen::AngleAxisd(0.2, Vector3d::UnitZ()).toRotationMatrix();
+  site.translation() << 0.005, 0.02, -0.165;
+  return site;
+}
+
+// ------------------------------------------------------------------------------------------------
+// (b, real) Knot tying learned from a real da Vinci recording (JIGSAWS), executed on two arms.
+
+// The similarity x ↦ s R (x − c) that maps a da Vinci recording into the gantry's site frame: c the
+// centroid of both tools' positions, R a half turn about x (the recording's camera frame looks along
+// +z into the patient, the gantry's world has z up), s = min(1, 40 mm / the 95th-percentile distance
+// from c), so that the workspace fits the site; orientations are turned by R.
+struct Similarity {
+  double s = 1.0;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Vector3d c = Vector3d::Zero();
+};
+
+Similarity similarityOf(const io::Demonstration& d) {
+  Similarity m;
+  std::size_t count = 0;
+  for (const io::ArmTrack& a : d.arms)
+    for (const Vector3d& p : a.position) m.c += p, ++count;
+  m.c /= static_cast<double>(count);
+  std::vector<double> r;
+  for (const io::ArmTrack& a : d.arms)
+    for (const Vector3d& p : a.position) r.push_back((p - m.c).norm());
+  std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(r.size() * 95 / 100), r.end());
+  m.s = std::min(1.0, 0.04 / r[r.size() * 95 / 100]);
+  m.R = Vector3d(1.0, -1.0, -1.0).asDiagonal();
+  return m;
+}
+
+io::Demonstration mapped(const io::Demonstration& d, const Similarity& m) {
+  io::Demonstration out = d;
+  const Eigen::Quaterniond qR(m.R);
+  for (io::ArmTrack& a : out.arms) {
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      a.position[i] = m.s * (m.R * (a.position[i] - m.c));
+      a.orientation[i] = (qR * a.orientation[i]).normalized();
+    }
+  }
+  return out;
+}
+
+// The tasklet of `arm` scheduled at time t.
+std::string taskletAt(const skill::Instantiation& inst, const std::string& arm, double t) {
+  for (std::size_t i = 0; i < inst.task.tasklets.size(); ++i) {
+    const task::Tasklet& x = inst.task.tasklets[i];
+    const task::Slot& slot = inst.schedule.slots[i];
+    if (x.track == arm && t >= slot.start - 1e-9 && t <= slot.end + 1e-9) return x.name;
+  }
+  return "(between tasklets)";
+}
+
+bool partBReal(const Options& o, std::string& report) {
+  if (!std::filesystem::is_directory(o.jigsaws + "/transcriptions")) {
+    report += "(b, real) skipped: no JIGSAWS knot tying at " + o.jigsaws + " (--jigsaws DIR)\n";
+    return true;
+  }
+  const std::vector<skill::LabelledTrial> trials = skill::loadJigsawsTrials(o.jigsaws);
+  const skill::BoundaryScorer scorer =
+      skill::loadBoundaryScorer(FULCRUM_SOURCE_DIR "/data/skill/jigsaws_boundary_scorer.json");
+  const kinematics::SystemConfig cfg = kinematics::SystemConfig::paperDefault();
+  skill::Environment demo_env, patient;
+  demo_env.objects["site"] = Eigen::Isometry3d::Identity();
+  patient.objects["site"] = patientSite();
+  std::size_t executable = 0;
+  std::string failures, chosen_line;
+  std::optional<skill::Instantiation> chosen;
+  char line[600];
+  for (const skill::LabelledTrial& t : trials) {
+    const std::vector<skill::GestureBoundary> b = skill::segmentWithScorer(t.demo, scorer);
+    const Similarity m = similarityOf(t.demo);
+    const skill::LearnResult learnt = skill::learnGestures(mapped(t.demo, m), b, demo_env);
+    std::string why;
+    if (!learnt.ok) {
+      why = learnt.reason;
+    } else {
+      skill::TrocarFeasibility trocars(cfg);
+      skill::InstantiationOptions io;
+      io.feasibility = std::ref(trocars);
+      try {
+        skill::Instantiation inst = skill::instantiate(learnt.knowledge, patient, io);
+        if (inst.feasible) {
+          ++executable;
+          if (!chosen && (o.trial.empty() || o.trial == t.name)) {
+            std::snprintf(line, sizeof line,
+                          "    executing %s: %zu boundaries → %zu gestures per arm, similarity s = %.3f, R = "
+                          "half turn about x, c = (%.1f, %.1f, %.1f) mm → site; makespan %.1f s\n",
+                          t.name.c_str(), b.size(), learnt.knowledge.task.tasklets.size() / 2, m.s,
+                          1e3 * m.c.x(), 1e3 * m.c.y(), 1e3 * m.c.z(), inst.schedule.makespan);
+            chosen_line = line;
+            chosen = std::move(inst);
+          }
+        } else {
+          std::snprintf(line, sizeof line, "trocar IK on arm %s at %.2f s (tasklet %s): %s",
+                        inst.infeasible_arm.c_str(), inst.first_infeasible_time,
+                        taskletAt(inst, inst.infeasible_arm, inst.first_infeasible_time).c_str(),
+                        toString(inst.infeasible_status));
+          why = line;
+        }
+      } catch (const InvalidInput& e) {
+        why = e.what();
+      }
+    }
+    if (!why.empty()) failures += "      " + t.name + ": " + why + "\n";
+  }
+  std::snprintf(
+      line, sizeof line,
+      "(b, real) knot tying from real da Vinci recordings (JIGSAWS, %zu trials of %s): segmented by "
+      "the shipped boundary scorer, one linear primitive per gesture and arm, mapped by a similarity "
+      "into the site, instantiated through the trocars: %zu of %zu yield an executable plan\n",
+      trials.size(), o.jigsaws.c_str(), executable, trials.size());
+  report += line;
+  if (!failures.empty()) report += "    first failures:\n" + failures;
+  if (!chosen) {
+    report += "    no executable trial" + (o.trial.empty() ? std::string() : " named " + o.trial) + "\n";
+    return false;
+  }
+  std::string lines = chosen_line;
+  const Clock::time_point t0 = Clock::now();
+  const bool ok = executeOnMxt(*chosen, cfg, o.out + "/b_real_knot_tying.csv", lines);
+  std::snprintf(line, sizeof line, "    (%.1f s of wall time for the two arms, unpaced)\n", secondsSince(t0));
+  report += lines + line;
+  return ok;
+}
+
+// ------------------------------------------------------------------------------------------------
+// (b) Knot tying: learned, instantiated, executed on three arms.
+
+bool partB(const Options& o, std::string& report) {
+  const task::Task task = task::loadTask(FULCRUM_SOURCE_DIR "/examples/knot_tying/demonstration3.task.json");
+  skill::SyntheticOptions so;
+  so.rate = o.quick ? 30.0 : 100.0;
+  so.noise = 0.2e-3;
+  so.seed = o.seed;
+  so.right_last = skill::SyntheticOptions::RightLast::kFollow;
+  so.assist = true;
+  so.follow_rotation = Eigen::AngleAxisd(0.5, Vector3d(0.2, 0.3, 1.0).normalized()).toRotationMatrix();
+  const skill::SyntheticDemonstration demo = skill::makeSyntheticDemonstration(so);
+  skill::Environment demo_env;
+  demo_env.objects["site"] = Eigen::Isometry3d::Identity();
+  const skill::LearnResult learnt = skill::learn(task, demo.demo, demo_env);
+  if (!learnt.ok) {
+    report += "(b) knot tying: the demonstration was rejected: " + learnt.reason + "\n";
+    return false;
+  }
+  skill::saveKnowledgeBase(learnt.knowledge, o.out + "/b_knowledge.json");
+  const skill::KnowledgeBase kb = skill::loadKnowledgeBase(o.out + "/b_knowledge.json");
+  const Eigen::Isometry3d site = patientSite();
+  skill::Environment patient;
+  patient.objects["site"] = site;
+  const kinematics::SystemConfig cfg = kinematics::SystemConfig::paperDefault();
+  skill::TrocarFeasibility trocars(cfg);
+  skill::InstantiationOptions io;
+  io.feasibility = std::ref(trocars);
+  const skill::Instantiation inst = skill::instantiate(kb, patient, io);
+  if (!inst.feasible) {
+    report += "(b) knot tying: the instantiation is not trocar-feasible\n";
+    return false;
+  }
+  char line[400];
+  std::snprintf(line, sizeof line,
+                "(b) knot tying: demonstration (%.0f Hz, 3 arms) segmented into %zu primitives, knowledge "
+                "base saved and "
+                "loaded, instantiated at a site moved %.0f mm and turned 0.2 rad; makespan %.2f s\n",
+                so.rate, learnt.segmentation.segments.size(), 1e3 * site.translation().norm(),
+                inst.schedule.makespan);
+  std::string lines = line;
+  const Clock::time_point t0 = Clock::now();
+  const bool ok = executeOnMxt(inst, cfg, o.out + "/b_knot_tying.csv", lines);
   std::snprintf(line, sizeof line, "    (%.1f s of wall time for the three arms, unpaced)\n",
                 secondsSince(t0));
   report += lines + line;
-  return ok;
+  return partBReal(o, report) && ok;
 }
 
 }  // namespace fulcrum::examples::system

@@ -11,7 +11,8 @@
 //   (c) visual guidance of a needle to a laser dot with the stereo endoscope (calibration from the
 //       ROS camera_info files in examples/config), PBVS then IBVS, then the circular piercing.
 //
-//   fulcrum-demo [--out DIR] [--part a|b|c|all] [--quick] [--no-figures] [--seed N] [--help]
+//   fulcrum-demo [--out DIR] [--part a|b|c|all] [--quick] [--no-figures] [--seed N] [--jigsaws DIR] [--trial
+//   NAME] [--help]
 //
 // Prints a report (per part: what ran, its figures with units) and writes CSV and PNG figures
 // (scripts/plot_demo.py, Debian's /usr/bin/python3) to the output folder. Exit status 0 when every
@@ -35,6 +36,7 @@ namespace {
 void usage() {
   std::printf(
       "usage: fulcrum-demo [--out DIR] [--part a|b|c|all] [--quick] [--no-figures] [--seed N]\n"
+      "                    [--jigsaws DIR] [--trial NAME]\n"
       "  the four-arm system on simulated hardware over UDP loopback (MELFA MXT per arm):\n"
       "  (a) teleoperated incision, 150 ms round trip, force prediction on/off vs undelayed\n"
       "  (b) knot tying learned from a demonstration, executed on three arms\n"
@@ -43,7 +45,11 @@ void usage() {
       "  --part P      run one part (default all)\n"
       "  --quick       shorter runs (the CTest configuration)\n"
       "  --no-figures  skip the figures (scripts/plot_demo.py, /usr/bin/python3 with matplotlib)\n"
-      "  --seed N      seed of the demonstration and the vision task (default 1)\n");
+      "  --seed N      seed of the demonstration and the vision task (default 1)\n"
+      "  --jigsaws DIR (b) the JIGSAWS knot-tying folder learned from (default "
+      "../shared/data/jigsaws/Knot_Tying\n"
+      "                beside the checkout; skipped with a note when absent)\n"
+      "  --trial NAME  (b) the real trial executed on the MXT arms (default: the first executable)\n");
 }
 
 }  // namespace
@@ -60,6 +66,10 @@ int main(int argc, char** argv) {
       o.out = argv[++i];
     } else if (a == "--part" && v) {
       o.part = argv[++i];
+    } else if (a == "--jigsaws" && v) {
+      o.jigsaws = argv[++i];
+    } else if (a == "--trial" && v) {
+      o.trial = argv[++i];
     } else if (a == "--quick") {
       o.quick = true;
     } else if (a == "--no-figures") {

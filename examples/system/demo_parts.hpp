@@ -20,6 +20,9 @@ struct Options {
   bool quick = false;
   bool figures = true;
   unsigned seed = 1;
+  /// (b): the JIGSAWS knot-tying folder whose real recordings are learned and executed
+  std::string jigsaws = FULCRUM_SOURCE_DIR "/../shared/data/jigsaws/Knot_Tying";
+  std::string trial;  ///< (b): the trial executed (default: the first executable one)
 };
 
 inline double secondsSince(Clock::time_point t0) {

@@ -10,6 +10,7 @@
 #include "fulcrum/skill/events.hpp"
 #include "fulcrum/skill/extraction.hpp"
 #include "fulcrum/skill/flow_field.hpp"
+#include "fulcrum/skill/gesture_task.hpp"
 #include "fulcrum/skill/gestures.hpp"
 #include "fulcrum/skill/instantiation.hpp"
 #include "fulcrum/skill/knowledge_base.hpp"

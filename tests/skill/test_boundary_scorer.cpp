@@ -17,6 +17,8 @@
 #include <gtest/gtest.h>
 
 #include "fulcrum/skill/boundary_scorer.hpp"
+#include "fulcrum/skill/gesture_task.hpp"
+#include "fulcrum/skill/instantiation.hpp"
 
 namespace fulcrum::skill {
 namespace {
@@ -170,6 +172,7 @@ TEST(BoundaryScorerFile, RefusesMalformedFilesNamingTheItem) {
   refuses("{\"format\": ", "not valid JSON");
   refuses("[1e400]", "not valid JSON");
   refuses("[]", "has no 'format'");
+  refuses(std::string(100000, '[') + std::string(100000, ']'), "nests deeper");
   nlohmann::json j = good;
   j["format"] = "something.else";
   refuses(j.dump(), "'format'");
@@ -222,6 +225,46 @@ TEST(BoundaryTraining, RefusesBadOptionsAndData) {
   none.boundaries.clear();
   EXPECT_THROW((void)trainBoundaryScorer({none}), InvalidInput);
   EXPECT_THROW((void)evaluateLoso({t, t}), InvalidInput);  // one subject
+}
+
+TEST(GestureTask, OneTaskletPerGestureAndArmOrderedAndSynchronous) {
+  const io::Demonstration d = twoArms(300, 1.0, 1.0, 0.0);
+  // Cuts at samples 60, 150, 200 (and one too close to 200, and the last sample: ignored).
+  const std::vector<GestureBoundary> b{
+      {150, 5.0, false}, {60, 2.0, false}, {200, 6.67, false}, {201, 6.7, false}, {299, 9.97, false}};
+  const GestureTask g = gestureTask(d, b);
+  ASSERT_EQ(g.task.tasklets.size(), 8U);  // 4 gestures × 2 arms
+  EXPECT_TRUE(g.task.validate().empty());
+  ASSERT_TRUE(g.segmentation.accepted);
+  ASSERT_EQ(g.segmentation.segments.size(), 8U);
+  const std::size_t cuts[] = {0, 60, 150, 200, 299};
+  for (std::size_t k = 0; k < 4; ++k) {
+    const Segment& s = g.segmentation.segments[k];
+    EXPECT_EQ(s.tasklet, "left_" + std::to_string(k + 1));
+    EXPECT_EQ(s.range.begin, cuts[k]);
+    EXPECT_EQ(s.range.end, cuts[k + 1] + 1);
+    EXPECT_DOUBLE_EQ(s.start_time, d.arms[0].time[cuts[k]]);
+    EXPECT_EQ(g.segmentation.segments[4 + k].track, "right");
+  }
+  std::size_t precedes = 0, synchronous = 0;
+  for (const task::Relation& r : g.task.relations) {
+    precedes += r.type == task::RelationType::kPrecedes ? 1U : 0U;
+    synchronous += r.type == task::RelationType::kSynchronous ? 1U : 0U;
+  }
+  EXPECT_EQ(precedes, 6U);
+  EXPECT_EQ(synchronous, 4U);
+  // Learnt and instantiated: the plan starts where the recording is at each cut.
+  Environment env;
+  env.objects["site"] = Eigen::Isometry3d::Identity();
+  const LearnResult l = learnGestures(d, b, env);
+  ASSERT_TRUE(l.ok) << l.reason;
+  const Instantiation inst = instantiate(l.knowledge, env);
+  ASSERT_EQ(inst.arms.size(), 2U);
+  EXPECT_LT((inst.arms[0].pose.front().translation() - d.arms[0].position.front()).norm(), 2e-3);
+  EXPECT_THROW((void)gestureTask(io::Demonstration{}, b), InvalidInput);
+  GestureTaskOptions bad;
+  bad.max_duration_factor = std::numeric_limits<double>::infinity();
+  EXPECT_THROW((void)gestureTask(d, b, "g", bad), InvalidInput);
 }
 
 // ---- real recordings -------------------------------------------------------------------------
@@ -277,6 +320,23 @@ TEST(JigsawsKnotTying, LeaveOneSubjectOutBeatsTheGripperBaselineEverywhere) {
   // Measured 0.695 / 0.815; the floor is 0.60 / 0.75, its stretch 0.66 at ±0.5 s.
   EXPECT_GE(f05, 0.67);
   EXPECT_GE(f10, 0.79);
+}
+
+TEST(JigsawsKnotTying, EveryTrialLearnsAGestureTaskThatInstantiates) {
+  if (!haveJigsaws()) GTEST_SKIP() << "JIGSAWS knot tying not found at " << kKnotTying;
+  const BoundaryScorer s = loadBoundaryScorer(kShippedModel);
+  Environment env;
+  env.objects["site"] = Eigen::Isometry3d::Identity();
+  for (const LabelledTrial& t : knotTying()) {
+    const std::vector<GestureBoundary> b = segmentWithScorer(t.demo, s);
+    const LearnResult l = learnGestures(t.demo, b, env);
+    ASSERT_TRUE(l.ok) << t.name << ": " << l.reason;
+    EXPECT_EQ(l.knowledge.task.tasklets.size(), 2 * (b.size() + 1)) << t.name;
+    const Instantiation inst = instantiate(l.knowledge, env);
+    EXPECT_TRUE(inst.schedule.consistent) << t.name;
+    // The executors are slower than a surgeon's quick gestures, never more than the task allows.
+    EXPECT_GT(inst.schedule.makespan, t.demo.arms[0].time.back() - t.demo.arms[0].time.front()) << t.name;
+  }
 }
 
 TEST(JigsawsKnotTying, TrainerReproducesTheShippedParametersBitForBit) {

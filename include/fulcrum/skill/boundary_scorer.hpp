@@ -45,6 +45,8 @@ namespace fulcrum::skill {
 inline constexpr const char* kBoundaryFeatureSet = "fulcrum.boundary-features/1";
 /// The parameter file's format name.
 inline constexpr const char* kBoundaryScorerFormat = "fulcrum.boundary-scorer";
+/// The deepest nesting a parameter file may have (the format needs 3).
+inline constexpr int kBoundaryScorerMaxDepth = 16;
 /// Features per arm: 3 windows × 6, plus 5 per-sample values.
 inline constexpr std::size_t kBoundaryFeaturesPerArm = 23;
 /// Features of a two-arm recording: 2 × 23 per arm, plus 2 for the distance between the tools.
@@ -661,13 +663,19 @@ struct LosoResult {
 /// Reads a boundary scorer parameter file.
 /// @param text the file's contents
 /// @param name the file's name in error messages
-/// @throws InvalidInput "name: …" for malformed JSON, another format, version or feature set, a
+/// @throws InvalidInput "name: …" for malformed JSON, nesting deeper than kBoundaryScorerMaxDepth,
+///         another format, version or feature set, a
 ///         missing or non-finite number, vectors of the wrong length, a scale ≤ 0, a threshold
 ///         outside (0, 1) or a separation ≤ 0
 [[nodiscard]] inline BoundaryScorer parseBoundaryScorer(const std::string& text, const std::string& name) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text);
+    // Nesting deeper than the format has is refused while parsing (no deep copy or recursion later).
+    j = nlohmann::json::parse(text, [&name](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+      if (depth > kBoundaryScorerMaxDepth)
+        throw InvalidInput(name, "nests deeper than " + std::to_string(kBoundaryScorerMaxDepth) + " levels");
+      return true;
+    });
   } catch (const nlohmann::json::exception& e) {
     throw InvalidInput(name, std::string("is not valid JSON: ") + e.what());
   }
