@@ -176,17 +176,7 @@ struct GestureTask {
     }
     if (changed) r.extraction = extractPrimitives(demo, r.segmentation, g.task);
   }
-  if (!r.extraction.accepted) {
-    r.reason = "extraction rejected " + r.extraction.rejections.front();
-    return r;
-  }
-  r.knowledge.general = general;
-  r.knowledge.task = std::move(g.task);
-  r.knowledge.anchor = anchor;
-  const Eigen::Isometry3d to_anchor = a->second.inverse();
-  for (const Primitive& p : r.extraction.primitives)
-    r.knowledge.primitives.push_back(p.transformed(to_anchor));
-  r.ok = true;
+  storeKnowledge(r, g.task, anchor, a->second, general);
   return r;
 }
 

@@ -72,6 +72,29 @@ struct LearnResult {
   KnowledgeBase knowledge;          ///< when ok
 };
 
+/// The last step of learning: a rejected extraction becomes the result's reason; an accepted one
+/// becomes the knowledge base, its primitives stored relative to the anchor. Shared by `learn` and
+/// `learnGestures`.
+/// @param r the result, with its extraction
+/// @param task the task learnt
+/// @param anchor the anchor's name
+/// @param anchor_pose world ← anchor in the demonstration's environment
+/// @param general the executors' settings stored with the result
+inline void storeKnowledge(LearnResult& r, const task::Task& task, const std::string& anchor,
+                           const Eigen::Isometry3d& anchor_pose, const GeneralKnowledge& general) {
+  if (!r.extraction.accepted) {
+    r.reason = "extraction rejected " + r.extraction.rejections.front();
+    return;
+  }
+  r.knowledge.general = general;
+  r.knowledge.task = task;
+  r.knowledge.anchor = anchor;
+  const Eigen::Isometry3d to_anchor = anchor_pose.inverse();
+  for (const Primitive& p : r.extraction.primitives)
+    r.knowledge.primitives.push_back(p.transformed(to_anchor));
+  r.ok = true;
+}
+
 /// Learns a task from a demonstration: segmentation by the task's automaton, extraction per kind,
 /// and the parameters stored relative to `anchor` of the demonstration's environment.
 /// @param task the task definition
@@ -98,17 +121,7 @@ struct LearnResult {
     return r;
   }
   r.extraction = extractPrimitives(demo, r.segmentation, task, extraction);
-  if (!r.extraction.accepted) {
-    r.reason = "extraction rejected " + r.extraction.rejections.front();
-    return r;
-  }
-  r.knowledge.general = general;
-  r.knowledge.task = task;
-  r.knowledge.anchor = anchor;
-  const Eigen::Isometry3d to_anchor = a->second.inverse();
-  for (const Primitive& p : r.extraction.primitives)
-    r.knowledge.primitives.push_back(p.transformed(to_anchor));
-  r.ok = true;
+  storeKnowledge(r, task, anchor, a->second, general);
   return r;
 }
 
