@@ -86,7 +86,20 @@ if(FULCRUM_BUILD_TESTS)
     add_test(NAME example.train_segmenter_reproduces
       COMMAND fulcrum-train-segmenter ${FULCRUM_JIGSAWS_KNOT_TYING} --no-loso
               --check ${PROJECT_SOURCE_DIR}/data/skill/jigsaws_boundary_scorer.json)
-    set_tests_properties(example.segment_jigsaws example.train_segmenter_reproduces PROPERTIES LABELS example)
+    # A folder with one good trial and one whose transcription overlaps: the bad one is left out.
+    set(bad_dir "${CMAKE_CURRENT_BINARY_DIR}/segment-jigsaws-bad")
+    file(MAKE_DIRECTORY "${bad_dir}/kinematics/AllGestures" "${bad_dir}/transcriptions")
+    foreach(trial Knot_Tying_B001 Knot_Tying_B002)
+      file(COPY "${FULCRUM_JIGSAWS_KNOT_TYING}/kinematics/AllGestures/${trial}.txt"
+           DESTINATION "${bad_dir}/kinematics/AllGestures")
+    endforeach()
+    file(COPY "${FULCRUM_JIGSAWS_KNOT_TYING}/transcriptions/Knot_Tying_B001.txt" DESTINATION "${bad_dir}/transcriptions")
+    file(WRITE "${bad_dir}/transcriptions/Knot_Tying_B002.txt" "1 100 G1\n100 200 G12\n")
+    add_test(NAME example.segment_jigsaws_bad_trial
+      COMMAND fulcrum-segment --jigsaws ${bad_dir} --out ${CMAKE_CURRENT_BINARY_DIR}/segment-jigsaws-bad.json)
+    set_tests_properties(example.segment_jigsaws_bad_trial PROPERTIES PASS_REGULAR_EXPRESSION "Knot_Tying_B002 left out")
+    set_tests_properties(example.segment_jigsaws example.train_segmenter_reproduces example.segment_jigsaws_bad_trial
+                         PROPERTIES LABELS example)
   else()
     message(STATUS "fulcrum: ${FULCRUM_JIGSAWS_KNOT_TYING} not found: the JIGSAWS example tests are not added")
   endif()

@@ -115,9 +115,19 @@ const char* methodName(Method m) {
 
 // Every trial of a JIGSAWS folder. Returns the micro F1 at ±1 s.
 double runFolder(const std::string& dir, const Settings& s, bool loso, json& out) {
-  const std::vector<skill::LabelledTrial> trials = skill::loadJigsawsTrials(dir, s.rate);
+  // A trial whose files do not read is reported and left out, so one bad file does not end the run.
+  std::vector<skill::LabelledTrial> trials;
+  json skipped = json::array();
+  for (const fulcrum::io::JigsawsTrialFiles& f : fulcrum::io::findJigsawsTrials(dir)) {
+    try {
+      trials.push_back(skill::loadJigsawsTrial(f, s.rate));
+    } catch (const InvalidInput& e) {
+      std::fprintf(stderr, "fulcrum-segment: %s left out: %s\n", f.name.c_str(), e.what());
+      skipped.push_back({{"name", f.name}, {"reason", e.what()}});
+    }
+  }
   if (trials.empty())
-    throw InvalidInput(dir, "holds no trial with both a kinematics file and a transcription");
+    throw InvalidInput(dir, "holds no readable trial with both a kinematics file and a transcription");
   std::map<std::string, skill::BoundaryScorer> scorers;  // per held-out subject (LOSO) or one ("")
   if (s.method == Method::kScorer) {
     if (loso) {
@@ -138,6 +148,7 @@ double runFolder(const std::string& dir, const Settings& s, bool loso, json& out
   if (s.method == Method::kScorer) out["model"] = loso ? json("leave-one-subject-out") : json(s.model);
   out["rate"] = s.rate;
   out["trials"] = json::array();
+  out["skipped"] = skipped;
   skill::BoundaryCounts ours[2], grip[2];
   std::map<std::string, std::array<skill::BoundaryCounts, 4>> per_subject;
   std::size_t k = 0;

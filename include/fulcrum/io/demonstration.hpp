@@ -374,7 +374,8 @@ struct JigsawsTrialFiles {
                        "is not a JIGSAWS task folder (needs kinematics/AllGestures/ and transcriptions/)");
   std::vector<JigsawsTrialFiles> out;
   for (const fs::directory_entry& e : fs::directory_iterator(tr, ec)) {
-    if (!e.is_regular_file() || e.path().extension() != ".txt") continue;
+    std::error_code fe;
+    if (!e.is_regular_file(fe) || e.path().extension() != ".txt") continue;
     const std::string name = e.path().stem().string();
     const fs::path k = kin / (name + ".txt");
     if (!fs::is_regular_file(k, ec)) continue;

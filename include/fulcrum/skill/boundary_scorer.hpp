@@ -614,28 +614,33 @@ struct LosoResult {
   return r;
 }
 
-/// The labelled trials of a JIGSAWS task folder (`io::findJigsawsTrials`): both slave arms, true
-/// boundaries at the starts of every gesture but the first, time = (frame − 1) / rate.
+/// One labelled JIGSAWS trial: both slave arms, true boundaries at the starts of every gesture but
+/// the first, time = (frame − 1) / rate.
+/// @param f the trial's files (`io::findJigsawsTrials`)
+/// @param rate frames per second (30 for JIGSAWS)
+/// @throws InvalidInput as the readers (file and line named), or for a file that cannot be opened
+[[nodiscard]] inline LabelledTrial loadJigsawsTrial(const io::JigsawsTrialFiles& f, double rate = 30.0) {
+  std::ifstream kin(f.kinematics), tr(f.transcription);
+  if (!kin) throw InvalidInput(f.kinematics, "cannot open file");
+  if (!tr) throw InvalidInput(f.transcription, "cannot open file");
+  LabelledTrial t;
+  t.name = f.name;
+  t.subject = f.subject;
+  t.demo = io::readJigsawsKinematics(kin, f.kinematics, rate).slaves();
+  const std::vector<io::JigsawsGesture> g = io::readJigsawsTranscription(tr, f.transcription);
+  for (std::size_t i = 1; i < g.size(); ++i)
+    t.boundaries.push_back(static_cast<double>(g[i].start - 1) / rate);
+  return t;
+}
+
+/// The labelled trials of a JIGSAWS task folder (`io::findJigsawsTrials`, `loadJigsawsTrial`).
 /// @param dir the task folder
 /// @param rate frames per second (30 for JIGSAWS)
-/// @throws InvalidInput as `io::findJigsawsTrials` and the readers (file and line named)
+/// @throws InvalidInput as `io::findJigsawsTrials` and `loadJigsawsTrial` (the first bad trial)
 [[nodiscard]] inline std::vector<LabelledTrial> loadJigsawsTrials(const std::string& dir,
                                                                   double rate = 30.0) {
   std::vector<LabelledTrial> out;
-  for (const io::JigsawsTrialFiles& f : io::findJigsawsTrials(dir)) {
-    std::ifstream kin(f.kinematics), tr(f.transcription);
-    if (!kin) throw InvalidInput(f.kinematics, "cannot open file");
-    if (!tr) throw InvalidInput(f.transcription, "cannot open file");
-    LabelledTrial t;
-    t.name = f.name;
-    t.subject = f.subject;
-    const io::JigsawsKinematics k = io::readJigsawsKinematics(kin, f.kinematics, rate);
-    t.demo = k.slaves();
-    const std::vector<io::JigsawsGesture> g = io::readJigsawsTranscription(tr, f.transcription);
-    for (std::size_t i = 1; i < g.size(); ++i)
-      t.boundaries.push_back(static_cast<double>(g[i].start - 1) / rate);
-    out.push_back(std::move(t));
-  }
+  for (const io::JigsawsTrialFiles& f : io::findJigsawsTrials(dir)) out.push_back(loadJigsawsTrial(f, rate));
   return out;
 }
 
