@@ -154,33 +154,15 @@ class BoxMeans {
   std::vector<double> c_;
 };
 
-// Hysteresis gripper events (closes and opens) as in `segmentGestures`, on the raw jaw angle.
-inline std::vector<long> gripperEvents(const std::vector<double>& jaw, double lo, double hi) {
-  std::vector<long> ev;
-  if (!(hi - lo > 1e-6) || jaw.size() < 3) return ev;
-  const double close = lo + 0.3 * (hi - lo), open = lo + 0.45 * (hi - lo);
-  bool closed = jaw.front() < close;
-  for (std::size_t i = 1; i + 1 < jaw.size(); ++i) {
-    if (!closed && jaw[i] < close) {
-      closed = true;
-      ev.push_back(static_cast<long>(i));
-    } else if (closed && jaw[i] > open) {
-      closed = false;
-      ev.push_back(static_cast<long>(i));
-    }
-  }
-  return ev;
-}
-
 // Distance (in samples) from every sample to the nearest event; a large number without events.
-inline std::vector<double> eventDistance(std::size_t n, const std::vector<long>& ev) {
+inline std::vector<double> eventDistance(std::size_t n, const std::vector<std::size_t>& ev) {
   std::vector<double> d(n, 1e9);
   std::size_t k = 0;
   for (std::size_t t = 0; t < n; ++t) {
     const long tt = static_cast<long>(t);
-    while (k + 1 < ev.size() && ev[k + 1] <= tt) ++k;
+    while (k + 1 < ev.size() && static_cast<long>(ev[k + 1]) <= tt) ++k;
     for (std::size_t j = k; j < std::min(ev.size(), k + 2); ++j)
-      d[t] = std::min(d[t], static_cast<double>(std::abs(ev[j] - tt)));
+      d[t] = std::min(d[t], static_cast<double>(std::abs(static_cast<long>(ev[j]) - tt)));
   }
   return d;
 }

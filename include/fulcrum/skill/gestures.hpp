@@ -35,6 +35,30 @@ struct GestureBoundary {
   bool gripper = false;    ///< a gripper event (otherwise a motion onset)
 };
 
+namespace detail {
+
+// The samples (first and last excluded) where the jaw closes below lo + close_fraction (hi − lo) or
+// opens above lo + open_fraction (hi − lo), with hysteresis; none when hi − lo ≤ 1e-6.
+inline std::vector<std::size_t> gripperEvents(const std::vector<double>& jaw, double lo, double hi,
+                                              double close_fraction = 0.3, double open_fraction = 0.45) {
+  std::vector<std::size_t> ev;
+  if (!(hi - lo > 1e-6) || jaw.size() < 3) return ev;
+  const double close = lo + close_fraction * (hi - lo), open = lo + open_fraction * (hi - lo);
+  bool closed = jaw.front() < close;
+  for (std::size_t i = 1; i + 1 < jaw.size(); ++i) {
+    if (!closed && jaw[i] < close) {
+      closed = true;
+      ev.push_back(i);
+    } else if (closed && jaw[i] > open) {
+      closed = false;
+      ev.push_back(i);
+    }
+  }
+  return ev;
+}
+
+}  // namespace detail
+
 /// The gesture boundaries of a recording (all arms; the first and last samples are no boundary).
 /// @param demo the recording (arms of equal sampling, e.g. `JigsawsKinematics::slaves()`)
 /// @param options candidates, clustering
@@ -51,20 +75,9 @@ struct GestureBoundary {
       std::vector<double> sorted = arm.jaw;
       std::sort(sorted.begin(), sorted.end());
       const double lo = sorted[sorted.size() / 20], hi = sorted[sorted.size() - 1 - sorted.size() / 20];
-      if (hi - lo > 1e-6) {
-        const double close = lo + options.close_fraction * (hi - lo),
-                     open = lo + options.open_fraction * (hi - lo);
-        bool closed = arm.jaw.front() < close;
-        for (std::size_t i = 1; i + 1 < arm.size(); ++i) {
-          if (!closed && arm.jaw[i] < close) {
-            closed = true;
-            cand.push_back({i, arm.time[i], true});
-          } else if (closed && arm.jaw[i] > open) {
-            closed = false;
-            cand.push_back({i, arm.time[i], true});
-          }
-        }
-      }
+      for (const std::size_t i :
+           detail::gripperEvents(arm.jaw, lo, hi, options.close_fraction, options.open_fraction))
+        cand.push_back({i, arm.time[i], true});
     }
     if (options.use_dwells) {
       for (const SampleRange& d : detectDwells(arm.time, arm.position, options.dwell)) {
