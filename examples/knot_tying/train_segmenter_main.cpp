@@ -4,7 +4,8 @@
 // output on JIGSAWS knot tying, subjects B–E:
 //
 //   fulcrum-train-segmenter ../shared/data/jigsaws/Knot_Tying --out data/skill/jigsaws_boundary_scorer.json
-//   fulcrum-train-segmenter DIR --check FILE   (exit 1 unless FILE's parameters come out bit for bit)
+//   fulcrum-train-segmenter DIR --check FILE   (exit 1 unless FILE's parameters come out again: the same
+//                                               choices, the rest to 1e-12 relative)
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -22,15 +23,9 @@ void usage() {
       "usage: fulcrum-train-segmenter DIR [--out FILE] [--check FILE] [--no-loso]\n"
       "  DIR           a JIGSAWS task folder (kinematics/AllGestures/ and transcriptions/)\n"
       "  --out FILE    write the parameter file (default: print it)\n"
-      "  --check FILE  exit 1 unless the trained parameters equal FILE's bit for bit\n"
+      "  --check FILE  exit 1 unless training gives FILE's parameters again (the same choices,\n"
+      "                the rest to 1e-12 relative: Eigen's products block by cache size)\n"
       "  --no-loso     skip the leave-one-subject-out evaluation\n");
-}
-
-bool sameBits(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  if (a.size() != b.size()) return false;
-  for (Eigen::Index i = 0; i < a.size(); ++i)
-    if (a[i] != b[i]) return false;
-  return true;
 }
 
 }  // namespace
@@ -98,12 +93,10 @@ int main(int argc, char** argv) {
     if (loso) j["loso"] = loso_json;
     if (!check_file.empty()) {
       const fulcrum::skill::BoundaryScorer c = fulcrum::skill::loadBoundaryScorer(check_file);
-      const bool same = sameBits(c.mean, s.mean) && sameBits(c.scale, s.scale) &&
-                        sameBits(c.weights, s.weights) && c.drop_first == s.drop_first &&
-                        c.drop_last == s.drop_last && c.bias == s.bias && c.threshold == s.threshold &&
-                        c.min_separation == s.min_separation;
-      std::fprintf(stderr, "fulcrum-train-segmenter: %s %s\n", check_file.c_str(),
-                   same ? "reproduced bit for bit" : "DIFFERS from the trained parameters");
+      const fulcrum::skill::ScorerDifference d = fulcrum::skill::compareScorers(c, s);
+      const bool same = d.within(1e-12);
+      std::fprintf(stderr, "fulcrum-train-segmenter: %s %s (choices %s, largest relative difference %.1e)\n", check_file.c_str(),
+                   same ? "reproduced" : "DIFFERS from the trained parameters", d.same_choices ? "equal" : "differ", d.max_relative);
       return same ? 0 : 1;
     }
     const std::string text = j.dump(1) + "\n";

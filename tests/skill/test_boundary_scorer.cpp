@@ -339,20 +339,21 @@ TEST(JigsawsKnotTying, EveryTrialLearnsAGestureTaskThatInstantiates) {
   }
 }
 
-TEST(JigsawsKnotTying, TrainerReproducesTheShippedParametersBitForBit) {
+TEST(JigsawsKnotTying, TrainerReproducesTheShippedParameters) {
+  // The same choices exactly, the continuous parameters to 1e-12 (bit for bit only on the machine
+  // that wrote the file: Eigen's products block by the detected cache sizes).
   if (!haveJigsaws()) GTEST_SKIP() << "JIGSAWS knot tying not found at " << kKnotTying;
   const BoundaryScorer s = trainBoundaryScorer(knotTying());
   const BoundaryScorer shipped = loadBoundaryScorer(kShippedModel);
-  for (Eigen::Index i = 0; i < s.mean.size(); ++i) {
-    EXPECT_EQ(s.mean[i], shipped.mean[i]) << i;
-    EXPECT_EQ(s.scale[i], shipped.scale[i]) << i;
-    EXPECT_EQ(s.weights[i], shipped.weights[i]) << i;
-  }
-  EXPECT_EQ(s.bias, shipped.bias);
-  EXPECT_EQ(s.threshold, shipped.threshold);
-  EXPECT_EQ(s.min_separation, shipped.min_separation);
-  EXPECT_EQ(s.drop_first, shipped.drop_first);
-  EXPECT_EQ(s.drop_last, shipped.drop_last);
+  const ScorerDifference d = compareScorers(s, shipped);
+  RecordProperty("max_relative_difference", std::to_string(d.max_relative));
+  EXPECT_TRUE(d.same_choices);
+  EXPECT_LE(d.max_relative, 1e-12);
+  EXPECT_FALSE(compareScorers(s, [&] {
+                 BoundaryScorer t = shipped;
+                 t.threshold += 0.01;
+                 return t;
+               }()).same_choices);
 }
 
 }  // namespace

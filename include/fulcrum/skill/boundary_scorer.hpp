@@ -736,4 +736,38 @@ struct LosoResult {
   return parseBoundaryScorer(ss.str(), path);
 }
 
+/// How far two scorers' parameters are apart (a retrained scorer against a shipped file).
+struct ScorerDifference {
+  /// The discrete choices agree: feature count, threshold, minimum separation, edge rules.
+  bool same_choices = false;
+  /// The largest difference of the continuous parameters relative to their vector's size: for each of
+  /// means, scales and weights max|a_i − b_i| / max(‖a‖∞, ‖b‖∞); for the bias |a − b| / max(|a|, |b|).
+  double max_relative = 0.0;
+  /// True when the choices agree and the continuous parameters are within `rel_tol`.
+  [[nodiscard]] bool within(double rel_tol) const noexcept { return same_choices && max_relative <= rel_tol; }
+};
+
+/// Compares two scorers (no allocation). A retrained scorer matches its file to ~1e-15, not bit for bit, on another
+/// machine: Eigen's matrix products block by the cache sizes it detects at run time, which changes
+/// the order of the sums in the Newton solve.
+[[nodiscard]] inline ScorerDifference compareScorers(const BoundaryScorer& a, const BoundaryScorer& b) noexcept {
+  ScorerDifference d;
+  d.same_choices = a.mean.size() == b.mean.size() && a.scale.size() == b.scale.size() && a.weights.size() == b.weights.size() &&
+                   a.threshold == b.threshold && a.min_separation == b.min_separation && a.drop_first == b.drop_first &&
+                   a.drop_last == b.drop_last;
+  if (!d.same_choices) return d;
+  const auto rel = [](const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
+    double diff = 0.0, scale = 1e-300;
+    for (Eigen::Index i = 0; i < x.size(); ++i) {
+      diff = std::max(diff, std::abs(x[i] - y[i]));
+      scale = std::max({scale, std::abs(x[i]), std::abs(y[i])});
+    }
+    return diff / scale;
+  };
+  d.max_relative = std::max({rel(a.mean, b.mean), rel(a.scale, b.scale), rel(a.weights, b.weights)});
+  const double bias_scale = std::max({std::abs(a.bias), std::abs(b.bias), 1e-300});
+  d.max_relative = std::max(d.max_relative, std::abs(a.bias - b.bias) / bias_scale);
+  return d;
+}
+
 }  // namespace fulcrum::skill
