@@ -12,6 +12,7 @@ FULCRUM_PACKAGES=(
   libboost-graph-dev                 # oracle: Bellman-Ford for the task planner tests
   libgtest-dev libbenchmark-dev      # tests and benchmarks
   liborocos-kdl-dev libvisp-dev      # oracles: KDL (kinematics), ViSP (visual servoing)
+  python3-getfem python3-scipy gmsh  # oracle: GetFEM (finite elements, XFEM), gmsh (unstructured meshes)
   doxygen libjs-mathjax              # API docs (the docs.doxygen test)
   python3-matplotlib                 # figures (scripts/plot_*.py run with /usr/bin/python3)
 )

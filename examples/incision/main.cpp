@@ -5,8 +5,14 @@
 // Writes incision.csv (time, contact force, enriched dofs, cut elements, step and cut-update times)
 // and incision.vtu (the deformed, cut mesh for ParaView); scripts/plot_incision.py draws both.
 //
-//   fulcrum-incision [--out DIR] [--mesh FILE.msh] [--seconds T]
+//   fulcrum-incision [--out DIR] [--mesh FILE.msh] [--seconds T] [--beside-retractor]
+//
+// --beside-retractor runs the incision 1.5 mm from the left retracted face, inside the first element
+// layer: the strip between the cut and the retractor follows the retractor and the incision opens
+// (the retractor's nodes are enriched like any other: a constraint holds its own node's side).
+#include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -28,12 +34,14 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 int main(int argc, char** argv) {
   std::string out_dir = "incision-out", mesh_file;
   double seconds = 3.0;
+  bool beside_retractor = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--out") == 0 && i + 1 < argc) out_dir = argv[++i];
     else if (std::strcmp(argv[i], "--mesh") == 0 && i + 1 < argc) mesh_file = argv[++i];
     else if (std::strcmp(argv[i], "--seconds") == 0 && i + 1 < argc) seconds = std::stod(argv[++i]);
+    else if (std::strcmp(argv[i], "--beside-retractor") == 0) beside_retractor = true;
     else {
-      std::fprintf(stderr, "usage: %s [--out DIR] [--mesh FILE.msh] [--seconds T]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--out DIR] [--mesh FILE.msh] [--seconds T] [--beside-retractor]\n", argv[0]);
       return 2;
     }
   }
@@ -47,7 +55,8 @@ int main(int argc, char** argv) {
     std::vector<int> fixed, left, right;
     int contact = 0;
     double best = 1e9;
-    const Eigen::Vector3d start(lo.x() + 0.2 * (hi.x() - lo.x()), 0.5 * (lo.y() + hi.y()), hi.z());
+    const double y_cut = beside_retractor ? lo.y() + 0.0015 : 0.5 * (lo.y() + hi.y());
+    const Eigen::Vector3d start(lo.x() + 0.2 * (hi.x() - lo.x()), y_cut, hi.z());
     for (int i = 0; i < mesh.nodeCount(); ++i) {
       const Eigen::Vector3d& x = mesh.nodes[static_cast<std::size_t>(i)];
       if (x.z() < lo.z() + 1e-9) {
@@ -57,7 +66,7 @@ int main(int argc, char** argv) {
       } else if (x.y() > hi.y() - 1e-9) {
         right.push_back(i);
       }
-      if ((x - start).norm() < best) best = (x - start).norm(), contact = i;
+      if (x.y() > lo.y() + 1e-9 && (x - start).norm() < best) best = (x - start).norm(), contact = i;
     }
     BodyOptions o;
     o.material = Material{6.0e3, 0.45, 1.0e3};  // soft tissue: E = 6 kPa, nearly incompressible
@@ -68,6 +77,11 @@ int main(int argc, char** argv) {
     std::vector<int> prescribed{contact};  // the scalpel first, then the retracted faces
     prescribed.insert(prescribed.end(), left.begin(), left.end());
     prescribed.insert(prescribed.end(), right.begin(), right.end());
+    // Three holders: the scalpel, the left and the right retractor (where the incision crosses a
+    // retracted face, that retractor grips both lips; a scalpel node beside it is another holder).
+    o.contact_groups.assign(prescribed.size(), 1);
+    o.contact_groups[0] = 0;
+    std::fill(o.contact_groups.begin() + 1 + static_cast<std::ptrdiff_t>(left.size()), o.contact_groups.end(), 2);
     XfemBody<> body(mesh, fixed, prescribed, o);
     std::printf("mesh: %d nodes, %d tetrahedra, %d dofs; assembled and factored in %.1f ms (CHOLMOD)\n", mesh.nodeCount(),
                 mesh.elementCount(), 3 * mesh.nodeCount(), msSince(t_build));
@@ -75,7 +89,7 @@ int main(int argc, char** argv) {
     std::ofstream csv(out_dir + "/incision.csv");
     csv << "t,fx,fy,fz,enriched_dofs,cut_elements,step_ms,cut_ms\n";
     CutSurface blade;
-    const double y = start.y() + 1e-4, depth = 0.4 * (hi.z() - lo.z());
+    const double y = y_cut + 1e-4, depth = 0.4 * (hi.z() - lo.z());
     const double press = 0.5, speed = 0.010;  // 0.5 s pressing 2 mm, then cutting at 10 mm/s
     double worst_step = 0.0, worst_cut = 0.0, cut_total = 0.0;
     int cut_events = 0;

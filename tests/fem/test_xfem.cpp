@@ -1,13 +1,15 @@
 // XFEM: eq. 22's blocks against two weighted element copies, patch tests with an inclined crack,
 // the separated and half-cut bar, rigid modes, the conforming-mesh comparison and the front rule,
-// conditioning with the drop threshold, the bordered solver against monolithic and rebuilt ones,
+// conditioning of slivers, exact separation next to constraints and for slivers, the tool's reaction, the bordered solver against monolithic and rebuilt ones,
 // energy of the time integrators, and the allocation-free loop.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -64,43 +66,143 @@ BodyOptions staticOptions() {
 
 const Eigen::Vector3d kBar(0.08, 0.02, 0.02);
 
-TEST(Xfem, Eq22BlocksEqualTwoWeightedCopies) {
+// The degree-2 four-point rule on each tetrahedron of `pieces` (parts of element x): per point its
+// barycentric coordinates in x and its weight (the piece's volume / 4).
+std::vector<std::pair<Eigen::Vector4d, double>> pieceQuadrature(const std::array<Eigen::Vector3d, 4>& x,
+                                                                const std::vector<std::array<Eigen::Vector3d, 4>>& pieces) {
+  Eigen::Matrix3d J;
+  for (int k = 0; k < 3; ++k) J.col(k) = x[static_cast<std::size_t>(k + 1)] - x[0];
+  const Eigen::Matrix3d Jinv = J.inverse();
+  const double qa = 0.5854101966249685, qb = 0.1381966011250105;
+  std::vector<std::pair<Eigen::Vector4d, double>> out;
+  for (const auto& T : pieces) {
+    const double V = std::abs(signedVolume(T[0], T[1], T[2], T[3]));
+    for (int p = 0; p < 4; ++p) {
+      Eigen::Vector4d w = Eigen::Vector4d::Constant(qb);
+      w(p) = qa;
+      Eigen::Vector3d y = Eigen::Vector3d::Zero();
+      for (int k = 0; k < 4; ++k) y += w(k) * T[static_cast<std::size_t>(k)];
+      const Eigen::Vector3d l = Jinv * (y - x[0]);
+      out.emplace_back(Eigen::Vector4d(1.0 - l.sum(), l(0), l(1), l(2)), V / 4.0);
+    }
+  }
+  return out;
+}
+
+// ρ∫ N_i N_j over the part of element x where the interpolant of phi is positive (or not), by the
+// quadrature rule on the clipped tetrahedra (independent of pieceMass's moment formula).
+Eigen::Matrix4d quadraturePieceMass(const std::array<Eigen::Vector3d, 4>& x, const Eigen::Vector4d& phi, bool positive, double rho) {
+  Eigen::Matrix4d out = Eigen::Matrix4d::Zero();
+  for (const auto& [N, w] : pieceQuadrature(x, clipTetrahedra(x, phi, positive))) out += rho * w * N * N.transpose();
+  return out;
+}
+
+TEST(Xfem, Eq22BlocksEqualTwoCopiesOfTheElement) {
+  // Stiffness: two copies of the element weighted by the volume fractions (eq. 22, exact: the strain
+  // is constant on each side). Consistent mass: two copies with each side's exact piece mass (eq. 22's
+  // fraction weighting is not exact for the mass). Lumped mass: lumped per piece.
   TetMesh m;
   m.nodes = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.01, 0.001, 0), Eigen::Vector3d(0.002, 0.011, 0.0005),
              Eigen::Vector3d(0.001, 0.002, 0.012)};
   m.elements = {{0, 1, 2, 3}};
   m.validate();
-  Assembler as(m, Material{});
+  for (const Eigen::Vector3d& n : {Eigen::Vector3d(1, 0.4, 0.7), Eigen::Vector3d(0.2, 1, -0.3), Eigen::Vector3d(-0.1, 0.2, 1)}) {
+    for (const MassKind kind : {MassKind::kConsistent, MassKind::kLumped}) {
+      Assembler as(m, Material{}, kind);
+      SparseMatrix K = as.pattern(), M = as.pattern();
+      as.assemble(K, M);
+      Enrichment enr(as, {});
+      (void)enr.update(planarCut(Eigen::Vector3d(0.004, 0.004, 0.003), n, 0.05));
+      ASSERT_EQ(enr.element(0).kind, CutKind::kCut);
+      ASSERT_EQ(enr.enrichedNodeCount(), 4);
+      const ElementCut& c = enr.element(0);
+      EXPECT_NEAR(c.fraction + c.negative_fraction, 1.0, 1e-15);
+      std::array<Eigen::Vector3d, 4> x;
+      Eigen::Vector4d phi;
+      for (int a = 0; a < 4; ++a) {
+        x[static_cast<std::size_t>(a)] = m.nodes[static_cast<std::size_t>(a)];
+        phi(a) = enr.phi(a);
+      }
+      const double rho = as.material().density, V = std::abs(m.volume(0));
+      Eigen::Matrix4d ma = quadraturePieceMass(x, phi, true, rho), mb = quadraturePieceMass(x, phi, false, rho);
+      EXPECT_NEAR(ma.sum(), rho * V * c.fraction, 1e-12 * rho * V);
+      if (kind == MassKind::kLumped) {
+        ma = (rho * V / 4.0 * c.fraction) * Eigen::Matrix4d::Identity();
+        mb = (rho * V / 4.0 * c.negative_fraction) * Eigen::Matrix4d::Identity();
+      }
+      // T_a = [I, diag(Ψ_a)], Ψ_a,i = 1 − H_i;  T_b = [I, diag(Ψ_b)], Ψ_b,i = −H_i (enriched dofs by slot).
+      Eigen::Matrix<double, 12, 24> Ta = Eigen::Matrix<double, 12, 24>::Zero(), Tb = Ta;
+      Ta.leftCols<12>().setIdentity();
+      Tb.leftCols<12>().setIdentity();
+      for (int i = 0; i < 4; ++i) {
+        const int s_i = enr.slot(i);
+        const double H = c.positive[static_cast<std::size_t>(i)] ? 1.0 : 0.0;
+        Ta.block<3, 3>(3 * i, 12 + 3 * s_i) = (1.0 - H) * Eigen::Matrix3d::Identity();
+        Tb.block<3, 3>(3 * i, 12 + 3 * s_i) = -H * Eigen::Matrix3d::Identity();
+      }
+      Matrix12d Ma, Mb;
+      for (int i = 0; i < 4; ++i) {
+        for (int j = 0; j < 4; ++j) {
+          Ma.block<3, 3>(3 * i, 3 * j) = ma(i, j) * Eigen::Matrix3d::Identity();
+          Mb.block<3, 3>(3 * i, 3 * j) = mb(i, j) * Eigen::Matrix3d::Identity();
+        }
+      }
+      const Matrix12d& Ke = as.elementK(0);
+      for (const auto& [cK, cM] : {std::pair{1.0, 0.0}, std::pair{0.0, 1.0}, std::pair{2.0, 3e4}}) {
+        SparseMatrix XUA;
+        Eigen::MatrixXd XAA;
+        enr.blocks(cK, cM, XUA, XAA);
+        const Eigen::Matrix<double, 24, 24> two = Ta.transpose() * (cK * c.fraction * Ke + cM * Ma) * Ta +
+                                                  Tb.transpose() * (cK * c.negative_fraction * Ke + cM * Mb) * Tb;
+        EXPECT_LE((two.topLeftCorner<12, 12>() - (cK * Ke + cM * as.elementM(0))).norm(), 1e-12 * two.norm()) << "the sides add up to the element";
+        EXPECT_LE((two.topRightCorner<12, 12>() - Eigen::MatrixXd(XUA)).norm(), 1e-13 * two.norm());
+        EXPECT_LE((two.bottomRightCorner<12, 12>() - XAA).norm(), 1e-13 * two.norm());
+      }
+    }
+  }
+}
+
+TEST(Xfem, EnrichedMassIsTheKineticEnergyOfTheDiscontinuousField) {
+  // uᵀM u over all dofs (standard and enriched) equals ρ∫|u|² of eq. (19)'s field, integrated piece by
+  // piece with displacementAt — on an inclined cut and on a 1e-4 sliver.
+  const TetMesh mesh = makeBox(8, 2, 2, kBar, TetPattern::kSix);
+  Material mat;
+  mat.density = 1e4;
+  Assembler as(mesh, mat);
   SparseMatrix K = as.pattern(), M = as.pattern();
   as.assemble(K, M);
-  Enrichment enr(as, {});
-  const CutSurface s = planarCut(Eigen::Vector3d(0.004, 0.004, 0.003), Eigen::Vector3d(1, 0.4, 0.7), 0.05);
-  (void)enr.update(s);
-  ASSERT_EQ(enr.element(0).kind, CutKind::kCut);
-  ASSERT_EQ(enr.enrichedNodeCount(), 4);
-  for (const auto& [cK, cM] : {std::pair{1.0, 0.0}, std::pair{0.0, 1.0}}) {
-    SparseMatrix XUA;
-    Eigen::MatrixXd XAA;
-    enr.blocks(cK, cM, XUA, XAA);
-    const Matrix12d X = cK * as.elementK(0) + cM * as.elementM(0);
-    const ElementCut& c = enr.element(0);
-    // T_a = [I, diag(Ψ_a)], Ψ_a,i = 1 − H_i;  T_b = [I, diag(Ψ_b)], Ψ_b,i = −H_i (enriched dofs by slot).
-    Eigen::Matrix<double, 12, 24> Ta = Eigen::Matrix<double, 12, 24>::Zero(), Tb = Ta;
-    Ta.leftCols<12>().setIdentity();
-    Tb.leftCols<12>().setIdentity();
-    for (int i = 0; i < 4; ++i) {
-      const int s_i = enr.slot(i);
-      const double H = c.positive[static_cast<std::size_t>(i)] ? 1.0 : 0.0;
-      Ta.block<3, 3>(3 * i, 12 + 3 * s_i) = (1.0 - H) * Eigen::Matrix3d::Identity();
-      Tb.block<3, 3>(3 * i, 12 + 3 * s_i) = -H * Eigen::Matrix3d::Identity();
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g;
+  for (const auto& [c, n] : {std::pair{Eigen::Vector3d(0.043, 0.0103, 0.0097), Eigen::Vector3d(1, 0.2, 0.1)},
+                            std::pair{Eigen::Vector3d(0.040001, 0.01, 0.01), Eigen::Vector3d(1, 1e-3, 0)}}) {
+    Enrichment enr(as, {});
+    (void)enr.update(planarCut(c, n, 0.1));
+    SparseMatrix MUA;
+    Eigen::MatrixXd MAA;
+    enr.blocks(0.0, 1.0, MUA, MAA);
+    Eigen::VectorXd u(3 * mesh.nodeCount()), a(enr.enrichedDofCount());
+    for (Eigen::Index i = 0; i < u.size(); ++i) u(i) = g(rng);
+    for (Eigen::Index i = 0; i < a.size(); ++i) a(i) = g(rng);
+    const double uMu = u.dot(M * u) + 2.0 * u.dot(MUA * a) + a.dot(MAA * a);
+    double integral = 0.0;
+    for (int e = 0; e < mesh.elementCount(); ++e) {
+      const Tet& t = mesh.elements[static_cast<std::size_t>(e)];
+      std::array<Eigen::Vector3d, 4> x;
+      Eigen::Vector4d phi;
+      for (int k = 0; k < 4; ++k) {
+        x[static_cast<std::size_t>(k)] = mesh.nodes[t[k]];
+        phi(k) = enr.phi(t[k]);
+      }
+      const bool cut = enr.element(e).kind == CutKind::kCut;
+      for (const bool side : {true, false}) {
+        if (!cut && !side) continue;
+        const auto pieces = cut ? clipTetrahedra(x, phi, side) : std::vector<std::array<Eigen::Vector3d, 4>>{x};
+        for (const auto& [b, w] : pieceQuadrature(x, pieces)) {
+          integral += mat.density * w * enr.displacementAt(e, b, side, u, a).squaredNorm();
+        }
+      }
     }
-    const Eigen::Matrix<double, 24, 24> two = c.fraction * Ta.transpose() * X * Ta + (1.0 - c.fraction) * Tb.transpose() * X * Tb;
-    Eigen::Matrix<double, 24, 24> eq22;
-    eq22.topLeftCorner<12, 12>() = X;
-    eq22.topRightCorner<12, 12>() = Eigen::MatrixXd(XUA);
-    eq22.bottomLeftCorner<12, 12>() = Eigen::MatrixXd(XUA).transpose();
-    eq22.bottomRightCorner<12, 12>() = XAA;
-    EXPECT_LE((two - eq22).norm(), 1e-14 * two.norm());
+    EXPECT_NEAR(uMu, integral, 1e-13 * integral) << "cut through " << c.transpose();
   }
 }
 
@@ -141,6 +243,7 @@ TEST(Xfem, PatchTestUniformStrainWithAnInclinedCrack) {
       return x.minCoeff() < 1e-9 || x.maxCoeff() > 0.04 - 1e-9;
     });
     BodyOptions o = staticOptions();
+    o.contact_groups.assign(boundary.size(), 0);  // the whole boundary held as one: it grips both lips where the crack crosses it
     XfemBody<> body(mesh, {}, boundary, o);
     const Eigen::Vector3d n = Eigen::Vector3d(1.0, 0.35, 0.2).normalized();
     (void)body.cut(planarCut(Eigen::Vector3d(0.021, 0.019, 0.02), n, 0.05));
@@ -365,32 +468,140 @@ double schurCondition(const SparseMatrix& A, int nf) {
   return scaledCondition(S.sparseView());
 }
 
-TEST(Xfem, DropThresholdBoundsTheConditionNumber) {
+TEST(Xfem, SliversNeedNoDropForConditioning) {
+  // The default (drop threshold 0) enriches every node whose far side has volume. A sliver's enriched
+  // dof has a small diagonal, not a near-dependence: after Jacobi scaling (what an LDLᵀ sees) the
+  // enriched block's Schur complement stays ≤ 1e3 whatever the sliver, while the unscaled matrix
+  // becomes nearly singular. The old threshold 1e-3 bounded the unscaled κ₂ too, but bonded the
+  // sliver to the far side (SliverAndBoundaryCutsSeparateExactly).
   const TetMesh mesh = makeBox(8, 2, 2, kBar, TetPattern::kSix);
   const auto fixed = nodesWhere(mesh, [](const auto& x) { return x.x() < 1e-9; });
   const auto pulled = nodesWhere(mesh, [](const auto& x) { return x.x() > 0.08 - 1e-9; });
+  ASSERT_EQ(BodyOptions{}.enrichment.drop_threshold, 0.0);
   XfemBody<> reference(mesh, fixed, pulled, staticOptions());
   const double uncut = scaledCondition(reference.enlargedMatrix()), uncut_plain = plainCondition(reference.enlargedMatrix());
   for (const double s : {1e-2, 1e-4, 1e-6, 1e-8}) {
-    for (const double drop : {1e-3, 0.0}) {
-      BodyOptions o = staticOptions();
-      o.enrichment.drop_threshold = drop;
-      XfemBody<> body(mesh, fixed, pulled, o);
-      (void)body.cut(planarCut(Eigen::Vector3d(0.04 + s * 0.01, 0.01, 0.01), Eigen::Vector3d::UnitX(), 0.03));
-      const SparseMatrix A = body.enlargedMatrix();
-      const double plain = plainCondition(A), full = scaledCondition(A);
-      const double schur = schurCondition(A, static_cast<int>(body.freeDofs().size()));
-      ::testing::Test::RecordProperty(("kappa_s" + std::to_string(s) + "_drop" + std::to_string(drop)).c_str(),
-                                      std::to_string(plain) + " scaled " + std::to_string(full) + " schur " + std::to_string(schur));
-      if (drop > 0.0) {
-        // Jacobi-scaled (what an LDLᵀ sees): the enriched block after condensation stays ≤ 1e3 and the
-        // whole matrix a fixed factor above the uncut one, whatever the sliver; unscaled κ₂ likewise.
-        EXPECT_LE(schur, 1e3) << "sliver " << s;
-        EXPECT_LE(full, 10.0 * uncut) << "sliver " << s;
-        EXPECT_LE(plain, 10.0 * uncut_plain) << "sliver " << s << " (uncut " << uncut_plain << ")";
-      } else if (s <= 1e-4) {
-        EXPECT_GT(plain, 1e10) << "without the threshold the sliver's enriched dofs are nearly singular";
+    for (const Eigen::Vector3d& n : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(1, 1e-3, -2e-3)}) {
+      for (const double drop : {1e-3, 0.0}) {
+        BodyOptions o = staticOptions();
+        o.enrichment.drop_threshold = drop;
+        XfemBody<> body(mesh, fixed, pulled, o);
+        (void)body.cut(planarCut(Eigen::Vector3d(0.04 + s * 0.01, 0.01, 0.01), n, 0.03));
+        const SparseMatrix A = body.enlargedMatrix();
+        const double plain = plainCondition(A), full = scaledCondition(A);
+        const double schur = schurCondition(A, static_cast<int>(body.freeDofs().size()));
+        ::testing::Test::RecordProperty(("kappa_s" + std::to_string(s) + "_tilt" + std::to_string(n.y()) + "_drop" + std::to_string(drop)).c_str(),
+                                        std::to_string(plain) + " scaled " + std::to_string(full) + " schur " + std::to_string(schur));
+        EXPECT_LE(schur, 1e3) << "sliver " << s << " drop " << drop;
+        if (drop > 0.0) {
+          EXPECT_LE(full, 10.0 * uncut) << "sliver " << s;
+          EXPECT_LE(plain, 10.0 * uncut_plain) << "sliver " << s << " (uncut " << uncut_plain << ")";
+        } else if (s <= 1e-4 && n.y() == 0.0) {
+          EXPECT_GT(plain, 1e10) << "unscaled, the sliver's enriched dofs are nearly singular";
+        }
       }
+    }
+  }
+}
+
+// R_cut/R_uncut of a pure pull along x after the full cut through c with normal n.
+double pullRatioAfterCut(const TetMesh& mesh, const Eigen::Vector3d& c, const Eigen::Vector3d& n, double drop = 0.0) {
+  const auto fixed = nodesWhere(mesh, [](const auto& x) { return x.x() < 1e-9; });
+  const auto pulled = nodesWhere(mesh, [](const auto& x) { return x.x() > 0.08 - 1e-9; });
+  BodyOptions o = staticOptions();
+  o.enrichment.drop_threshold = drop;
+  XfemBody<> uncut(mesh, fixed, pulled, o), body(mesh, fixed, pulled, o);
+  const double r0 = pullReaction(uncut, 1e-3);
+  (void)body.cut(planarCut(c, n, 0.05));
+  return std::abs(pullReaction(body, 1e-3)) / r0;
+}
+
+TEST(Xfem, SliverAndBoundaryCutsSeparateExactly) {
+  // Issue 20's cases: cuts in the first and last element layers (next to the clamp and the tool,
+  // whose nodes are now enriched: a constraint holds its own node's side), slivers down to 1e-8 of an
+  // element, a plane through a clamped corner node and one through a node of the pulled face.
+  for (const TetPattern pattern : {TetPattern::kSix, TetPattern::kFive}) {
+    const TetMesh mesh = makeBox(8, 2, 2, kBar, pattern);
+    struct Cut {
+      Eigen::Vector3d c, n;
+      const char* what;
+    };
+    std::vector<Cut> cuts = {{{0.005, 0.01, 0.01}, {1, 0, 0}, "first layer"},
+                             {{0.075, 0.01, 0.01}, {1, 0, 0}, "last layer"},
+                             {{0.005, 0.01, 0.01}, {1, 0.3, -0.2}, "first layer, through the clamped corner node (0, 0.02, 0)"},
+                             {{0.075, 0.01, 0.01}, {1, 0.3, -0.2}, "last layer, through a node of the pulled face"}};
+    for (const double s : {3e-2, 1e-2, 1e-4, 1e-6, 1e-8}) {
+      cuts.push_back({{0.04 + s * 0.01, 0.01, 0.01}, {1, 0, 0}, "sliver past a node plane"});
+      cuts.push_back({{0.04 + s * 0.01, 0.01, 0.01}, {1, 0.3, -0.2}, "inclined, near a node plane"});
+    }
+    for (const Cut& cut : cuts) {
+      const double ratio = pullRatioAfterCut(mesh, cut.c, cut.n);
+      EXPECT_LE(ratio, 1e-10) << cut.what << " at x = " << cut.c.x() << ", pattern " << static_cast<int>(pattern);
+    }
+  }
+  // The old rules, for the record: constrained nodes never enriched and a drop threshold each leak.
+  const TetMesh mesh = makeBox(8, 2, 2, kBar, TetPattern::kSix);
+  EXPECT_GT(pullRatioAfterCut(mesh, {0.0403, 0.01, 0.01}, {1, 0, 0}, 1e-4), 1e-6) << "a drop threshold bonds the sliver";
+}
+
+TEST(Xfem, TouchingElementsAreCutWithFractionOne) {
+  // A node exactly on the plane counts as negative (H_i = 0); a tetrahedron on the positive side that
+  // touches the plane only there is cut with fraction 1, so that node's enrichment reaches it.
+  CutSurface s = planarCut(Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d::UnitX(), 1.0);
+  const std::array<Eigen::Vector3d, 4> x = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(1, 1, 0), Eigen::Vector3d(1, 0, 1)};
+  Eigen::Vector4d phi;
+  for (int a = 0; a < 4; ++a) phi(a) = s.signedDistance(x[static_cast<std::size_t>(a)]);
+  if (phi(1) < 0.0) phi = -phi;  // orient: the three others positive
+  phi(0) = 0.0;
+  EXPECT_EQ(s.classify(x, phi, 1e-12), CutKind::kCut);
+  EXPECT_EQ(positiveVolumeFraction(phi), 1.0);
+  EXPECT_EQ(positiveVolumeFraction(-phi), 0.0);
+  // Touching the plane beyond the surface's edge: not cut.
+  CutSurface small = planarCut(Eigen::Vector3d(0.0, 5.0, 5.0), Eigen::Vector3d::UnitX(), 1.0);
+  EXPECT_EQ(small.classify(x, phi, 1e-12), CutKind::kUncut);
+  // All negative or on the plane: not cut.
+  EXPECT_EQ(s.classify(x, Eigen::Vector4d(0.0, -1.0, -1.0, -1.0), 1e-12), CutKind::kUncut);
+}
+
+TEST(Xfem, ReactionIsTheToolsForceWithAppliedForcesIncluded) {
+  // Held only by the tool (every node of the face x = L prescribed), uncut and half cut, under nodal
+  // "gravity" on every node — contact nodes included — and an extra force on the contact nodes; static,
+  // and settled Newmark and backward Euler: in equilibrium the tool
+  // carries the whole load, Σ reaction = −Σ f, per direction. (The reaction used to omit the
+  // applied force at the contact dofs: 14 % off under gravity.)
+  const TetMesh mesh = makeBox(8, 2, 2, kBar, TetPattern::kSix);
+  const auto tool = nodesWhere(mesh, [](const auto& x) { return x.x() > 0.08 - 1e-9; });
+  for (const bool cut : {false, true}) {
+    for (const TimeScheme scheme : {TimeScheme::kStatic, TimeScheme::kNewmark, TimeScheme::kBackwardEuler}) {
+      BodyOptions o = staticOptions();
+      o.scheme = scheme;
+      o.dt = 1e-2;
+      o.rayleigh_alpha = 20.0;  // about critical for the first bending mode (~10 rad/s): the body settles
+      o.rayleigh_beta = 1e-3;
+      XfemBody<> body(mesh, {}, tool, o);
+      if (cut) {  // through the lower half: the body stays in one piece
+        CutSurface half;
+        for (double y = -0.01; y <= 0.0301; y += 0.02) half.addBladeSegment(Eigen::Vector3d(0.063, y, 0.0101), Eigen::Vector3d(0.063, y, -0.01));
+        (void)body.cut(half);
+        ASSERT_GT(body.enrichment().cutElementCount(), 0);
+      }
+      Eigen::VectorXd f = Eigen::VectorXd::Zero(3 * mesh.nodeCount());
+      for (int i = 0; i < mesh.nodeCount(); ++i) f(3 * i + 2) = -9.81e-3;
+      for (int i : tool) f(3 * i) += 2e-3;
+      // The tool holds the body displaced (static) or in place (dynamic: under Newmark a jump of a
+      // prescribed displacement leaves those dofs' velocity alternating, undamped, forever).
+      const Eigen::VectorXd up = Eigen::VectorXd::Constant(3 * static_cast<Eigen::Index>(tool.size()), scheme == TimeScheme::kStatic ? 1e-4 : 0.0);
+      for (int k = 0; k < (scheme == TimeScheme::kStatic ? 1 : 600); ++k) ASSERT_EQ(body.step(up, &f), Status::kOk);
+      for (int d = 0; d < 3; ++d) {
+        double total = 0.0, load = 0.0;
+        for (std::size_t a = 0; a < tool.size(); ++a) total += body.reaction()(3 * static_cast<Eigen::Index>(a) + d);
+        for (int i = 0; i < mesh.nodeCount(); ++i) load += f(3 * i + d);
+        EXPECT_NEAR(total, -load, 1e-10) << "direction " << d << (cut ? ", cut" : "") << ", scheme " << static_cast<int>(scheme);
+      }
+      // contactForce at the last contact displacement is the reaction.
+      Eigen::VectorXd fc(up.size());
+      ASSERT_EQ(body.contactForce(up, fc), Status::kOk);
+      EXPECT_LE((fc - body.reaction()).norm(), 1e-14 * body.reaction().norm());
     }
   }
 }
@@ -540,6 +751,16 @@ TEST(Xfem, StepAndContactForceAllocateNothing) {
   EXPECT_EQ(a.step(Eigen::VectorXd(2)), Status::kInvalidArgument);
   EXPECT_THROW(XfemBody<>(mesh, {}, {}, staticOptions()), InvalidInput);  // rigid motions left free
   EXPECT_THROW(XfemBody<>(mesh, {0}, {0}, staticOptions()), InvalidInput);
+  for (const double drop : {std::nan(""), -1e-3, 1.0, std::numeric_limits<double>::infinity()}) {
+    BodyOptions o = staticOptions();
+    o.enrichment.drop_threshold = drop;
+    EXPECT_THROW(XfemBody<>(mesh, {0}, {1}, o), InvalidInput) << "drop threshold " << drop;
+  }
+  BodyOptions g = staticOptions();
+  g.contact_groups = {0, 1};  // two groups for one contact node
+  EXPECT_THROW(XfemBody<>(mesh, {0}, {1}, g), InvalidInput);
+  g.contact_groups = {-1};
+  EXPECT_THROW(XfemBody<>(mesh, {0}, {1}, g), InvalidInput);
 }
 
 // A cut that frees part of the body (a bar clamped at one end only, cut through) leaves an enlarged

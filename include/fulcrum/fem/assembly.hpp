@@ -125,6 +125,8 @@ class Assembler {
   [[nodiscard]] const TetMesh& mesh() const noexcept { return mesh_; }
   /// The material.
   [[nodiscard]] const Material& material() const noexcept { return material_; }
+  /// Consistent or lumped mass.
+  [[nodiscard]] MassKind massKind() const noexcept { return mass_kind_; }
 
  private:
   const TetMesh& mesh_;

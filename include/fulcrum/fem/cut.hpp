@@ -203,7 +203,9 @@ class CutSurface {
 
   /// How the surface meets a tetrahedron: fully cut when every edge crossing of the zero level set
   /// lies on the surface and no boundary edge of the sweep passes through it; front when the sweep's
-  /// boundary passes through it or only some crossings lie on the surface.
+  /// boundary passes through it or only some crossings lie on the surface. A node with φ = 0 counts
+  /// as negative: a tetrahedron on the positive side that touches the surface only at such nodes is
+  /// fully cut (its positive fraction is 1).
   /// @param x the four vertices [m]
   /// @param phi their signed distances [m]
   /// @param tol distance below which an edge crossing counts as on the surface [m]
@@ -226,6 +228,17 @@ class CutSurface {
           (dist <= tol ? on : off) += 1;
         }
       }
+    } else if (any_pos) {
+      // Positive side, touching the zero level set at nodes (a value of exactly 0 counts as negative,
+      // H_i = 0): on the surface this element lies across the cut from those nodes, so it is cut with
+      // fraction 1 — their enriched functions H − H_i = 1 must reach it, or it bonds the two sides.
+      for (int i = 0; i < 4; ++i) {
+        if (phi(i) != 0.0) continue;
+        double dist = 0.0;
+        (void)signedDistance(x[static_cast<std::size_t>(i)], &dist);
+        (dist <= tol ? on : off) += 1;
+      }
+      if (off > 0) on = 0;  // touching the plane beyond the surface's edge: not cut
     }
     if (on > 0 && off == 0 && !boundaryCrosses(x)) return CutKind::kCut;
     if (on > 0 || boundaryCrosses(x)) return CutKind::kFront;

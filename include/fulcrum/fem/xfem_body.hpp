@@ -51,6 +51,11 @@ struct BodyOptions {
   bool background_refactor = true;
   double background_at = 0.5;                   ///< fraction of max_border that starts a background refactor
   bool refactor_every_cut = false;              ///< the conventional baseline: refactor the enlarged system at every cut
+  /// The holder of each contact node, in the order of `contact` (ids ≥ 0; one id per rigid tool or
+  /// retractor). Where an incision crosses a boundary face all of whose nodes one holder holds, the
+  /// holder grips both lips there; elsewhere a constraint holds its node's own side of the cut. Empty:
+  /// every contact node is its own holder. The clamped (`fixed`) nodes are one holder.
+  std::vector<int> contact_groups;
 };
 
 /// A linear elastic body that can be cut. Nodes in `fixed` are clamped (u = 0); nodes in `contact`
@@ -69,7 +74,7 @@ class XfemBody {
   ///         negative damping, or a singular system (not enough constraints)
   XfemBody(const TetMesh& mesh, const std::vector<int>& fixed, const std::vector<int>& contact, BodyOptions options)
       : options_(options), assembler_(mesh, options.material, options.mass),
-        enrichment_(assembler_, merged(fixed, contact), options.enrichment), solver_(std::make_unique<BorderedSolver<Backend>>(options.max_border)) {
+        enrichment_(assembler_, constraintGroups(mesh.nodeCount(), fixed, contact, options.contact_groups), options.enrichment), solver_(std::make_unique<BorderedSolver<Backend>>(options.max_border)) {
     if (!(options.dt > 0.0) || !std::isfinite(options.dt)) throw InvalidInput("dt", "must be positive");
     if (!(options.rayleigh_alpha >= 0.0) || !(options.rayleigh_beta >= 0.0)) throw InvalidInput("rayleigh", "damping must be non-negative");
     if (options.max_border < 0) throw InvalidInput("max_border", "must be non-negative");
@@ -208,14 +213,15 @@ class XfemBody {
       acca_ = (y2a_ - va_) / options_.dt;
       va_ = y2a_;
     }
-    computeReaction();
+    computeReaction(f);
     up_ = u_contact;
     return core::Status::kOk;
   }
 
   /// Contact force of the haptic loop: the reaction at the contact nodes for contact displacement
   /// `u_contact` (3c), f = f_last + K*·(u_contact − u_last) with K* the condensed contact stiffness
-  /// of the effective system — the first-order change within one deformation step, no sparse solve.
+  /// of the effective system — the first-order change within one deformation step, no sparse solve
+  /// (the applied forces held at the last step's).
   /// noexcept, allocation-free.
   /// @param u_contact 3c contact displacement [m]
   /// @param[out] f 3c reaction [N] (force the tool applies to the body); untouched unless `kOk`
@@ -230,8 +236,10 @@ class XfemBody {
     return core::Status::kOk;
   }
 
-  /// Reaction at the contact nodes after the last step (3c [N]): eq. (20)/(21)'s nodal external force,
-  /// (M ü + C u̇ + K u) at the contact dofs, enriched terms included.
+  /// Reaction at the contact nodes after the last step (3c [N]): the force the tool applies to the
+  /// body there, eq. (20)/(21)'s nodal external force (M ü + C u̇ + K u − f) at the contact dofs,
+  /// enriched terms included, with f the step's applied nodal forces (so the tool's force and the
+  /// applied force at a contact node together balance the body's inertia and stiffness).
   [[nodiscard]] const Eigen::VectorXd& reaction() const noexcept { return reaction_; }
   /// Condensed contact stiffness K* (3c×3c [N/m]) of the effective system: K*_PP = E_PP − G·E⁻¹·Gᵀ,
   /// with the enriched dofs' low-rank Schur correction.
@@ -358,9 +366,22 @@ class XfemBody {
  private:
   enum DofKind : char { kFree, kFixed, kPrescribed };
 
-  static std::vector<int> merged(std::vector<int> a, const std::vector<int>& b) {
-    a.insert(a.end(), b.begin(), b.end());
-    return a;
+  // Per node: −1 free, 0 clamped, 1 + holder for contact nodes (see BodyOptions::contact_groups).
+  static std::vector<int> constraintGroups(int n, const std::vector<int>& fixed, const std::vector<int>& contact, const std::vector<int>& groups) {
+    if (!groups.empty() && groups.size() != contact.size()) throw InvalidInput("contact_groups", "needs one entry per contact node");
+    std::vector<int> g(static_cast<std::size_t>(n), -1);
+    for (int i : fixed) {
+      if (i < 0 || i >= n) throw InvalidInput("fixed node " + std::to_string(i), "out of range");
+      g[static_cast<std::size_t>(i)] = 0;
+    }
+    for (std::size_t k = 0; k < contact.size(); ++k) {
+      const int i = contact[k];
+      if (i < 0 || i >= n) throw InvalidInput("contact node " + std::to_string(i), "out of range");
+      const int holder = groups.empty() ? static_cast<int>(k) : groups[k];
+      if (holder < 0) throw InvalidInput("contact_groups", "ids must be non-negative");
+      g[static_cast<std::size_t>(i)] = 1 + holder;
+    }
+    return g;
   }
 
   void coefficients() {
@@ -604,11 +625,12 @@ class XfemBody {
     outa.noalias() += KAAs_ * y2a;
   }
 
-  // Reaction at the contact dofs: rows P of M(ü + αu̇) + K(u + βu̇) (symmetric: columns of K and M).
-  void computeReaction() noexcept {
+  // Reaction at the contact dofs: rows P of M(ü + αu̇) + K(u + βu̇) (symmetric: columns of K and M),
+  // less the external force applied there: what the tool must add for equilibrium.
+  void computeReaction(const Eigen::VectorXd* f) noexcept {
     for (std::size_t k = 0; k < p_dofs_.size(); ++k) {
       const int p = p_dofs_[k];
-      double r = 0.0;
+      double r = f != nullptr ? -(*f)(p) : 0.0;
       for (SparseMatrix::InnerIterator it(K_, p); it; ++it) r += it.value() * (u_(it.row()) + options_.rayleigh_beta * v_(it.row()));
       if (options_.scheme != TimeScheme::kStatic) {
         for (SparseMatrix::InnerIterator it(M_, p); it; ++it) r += it.value() * (acc_(it.row()) + options_.rayleigh_alpha * v_(it.row()));
