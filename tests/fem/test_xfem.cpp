@@ -1,7 +1,9 @@
-// XFEM: eq. 22's blocks against two weighted element copies, patch tests with an inclined crack,
-// the separated and half-cut bar, rigid modes, the conforming-mesh comparison and the front rule,
-// conditioning of slivers, exact separation next to constraints and for slivers, the tool's reaction, the bordered solver against monolithic and rebuilt ones,
-// energy of the time integrators, and the allocation-free loop.
+// XFEM: eq. 22's blocks against two element copies (stiffness by volume fractions, mass by each piece),
+// the enriched mass as the field's kinetic energy, patch tests with an inclined crack, the separated
+// and half-cut bar, rigid modes, the conforming-mesh comparison and the front rule, conditioning of
+// slivers, exact separation next to constraints and for slivers, the tool's reaction with applied
+// forces, the bordered solver against monolithic and rebuilt ones, energy of the time integrators,
+// and the allocation-free loop. (GetFEM, an outside code, checks the same in getfem/.)
 #include <algorithm>
 #include <array>
 #include <cmath>
