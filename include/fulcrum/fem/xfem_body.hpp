@@ -81,12 +81,10 @@ class XfemBody {
     if (!(options.background_at > 0.0 && options.background_at <= 1.0)) throw InvalidInput("background_at", "must be in (0, 1]");
     const int n = mesh.nodeCount();
     kind_.assign(static_cast<std::size_t>(3 * n), kFree);
-    for (int i : fixed) {
-      if (i < 0 || i >= n) throw InvalidInput("fixed node " + std::to_string(i), "out of range");
+    for (int i : fixed) {  // indices checked by constraintGroups (the enrichment is built first)
       for (int k = 0; k < 3; ++k) kind_[static_cast<std::size_t>(3 * i + k)] = kFixed;
     }
     for (int i : contact) {
-      if (i < 0 || i >= n) throw InvalidInput("contact node " + std::to_string(i), "out of range");
       if (kind_[static_cast<std::size_t>(3 * i)] == kFixed) throw InvalidInput("contact node " + std::to_string(i), "is also fixed");
       for (int k = 0; k < 3; ++k) kind_[static_cast<std::size_t>(3 * i + k)] = kPrescribed;
     }
