@@ -1,5 +1,6 @@
 // kinematics: OPW forward / inverse / nearest, the trocar-constrained arm solve, Jacobians, the DLS
 // fallback — with Orocos KDL (FK and ChainIkSolverPos_NR_JL) side by side when it is installed.
+#include <cmath>
 #include <cstdio>
 #include <random>
 #include <vector>
@@ -84,6 +85,65 @@ void BM_OpwInverse8Branches(benchmark::State& state) {
   fulcrum::bench::reportLatency(state, call);
 }
 BENCHMARK(BM_OpwInverse8Branches);
+
+// The inverse's angle extraction on its own: 24 atan2 of unit vectors, batched (SIMD, branch-free),
+// one scalar fastAtan2 at a time, and glibc's atan2.
+struct Atan2Inputs {
+  double y[kPoses][24];
+  double x[kPoses][24];
+};
+const Atan2Inputs& atan2Inputs() {
+  static const Atan2Inputs in = [] {
+    Atan2Inputs a{};
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-M_PI, M_PI);
+    for (int i = 0; i < kPoses; ++i) {
+      for (int k = 0; k < 24; ++k) {
+        const double t = u(rng);
+        a.y[i][k] = std::sin(t);
+        a.x[i][k] = std::cos(t);
+      }
+    }
+    return a;
+  }();
+  return in;
+}
+
+void BM_Atan2Batch24(benchmark::State& state) {
+  const Atan2Inputs& in = atan2Inputs();
+  double out[24];
+  int i = 0;
+  for (auto _ : state) {
+    fulcrum::core::fastAtan2Batch(in.y[i], in.x[i], out);
+    benchmark::DoNotOptimize(out);
+    i = (i + 1) % kPoses;
+  }
+}
+BENCHMARK(BM_Atan2Batch24);
+
+void BM_Atan2Scalar24(benchmark::State& state) {
+  const Atan2Inputs& in = atan2Inputs();
+  double out[24];
+  int i = 0;
+  for (auto _ : state) {
+    for (int k = 0; k < 24; ++k) out[k] = fulcrum::core::fastAtan2(in.y[i][k], in.x[i][k]);
+    benchmark::DoNotOptimize(out);
+    i = (i + 1) % kPoses;
+  }
+}
+BENCHMARK(BM_Atan2Scalar24);
+
+void BM_Atan2Libm24(benchmark::State& state) {
+  const Atan2Inputs& in = atan2Inputs();
+  double out[24];
+  int i = 0;
+  for (auto _ : state) {
+    for (int k = 0; k < 24; ++k) out[k] = std::atan2(in.y[i][k], in.x[i][k]);
+    benchmark::DoNotOptimize(out);
+    i = (i + 1) % kPoses;
+  }
+}
+BENCHMARK(BM_Atan2Libm24);
 
 void BM_OpwInverseNearestInLimits(benchmark::State& state) {
   const auto params = makeRv6sl<double>();

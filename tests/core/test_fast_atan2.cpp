@@ -48,6 +48,57 @@ TEST(FastAtan2, SpecialCasesEqualStdAtan2) {
   EXPECT_EQ(fastAtan2(1.0f, 1.0f), std::atan2(1.0f, 1.0f)) << "float forwards to std::atan2";
 }
 
+TEST(FastAtan2, BatchWithinTwoUlpOfStdAtan2) {
+  std::mt19937_64 rng(test::kSeed + 21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), e(-12.0, 12.0);
+  constexpr int kN = 24;
+  double y[kN], x[kN], a[kN];
+  double worst = 0;
+  for (std::size_t i = 0; i < test::randomCount(1000000) / kN; ++i) {
+    for (int k = 0; k < kN; ++k) {
+      y[k] = u(rng) * std::pow(10.0, e(rng));
+      x[k] = u(rng) * std::pow(10.0, e(rng));
+    }
+    fastAtan2Batch(y, x, a);
+    for (int k = 0; k < kN; ++k) worst = std::max(worst, ulpDistance(a[k], std::atan2(y[k], x[k])));
+  }
+  // Unit vectors over several turns, through every reduction boundary (tan π/8·…, 0.66, tan 3π/8).
+  for (double t = -4.0; t <= 4.0; t += 1e-4 * kN) {
+    for (int k = 0; k < kN; ++k) {
+      y[k] = std::sin(t + 1e-4 * k);
+      x[k] = std::cos(t + 1e-4 * k);
+    }
+    fastAtan2Batch(y, x, a);
+    for (int k = 0; k < kN; ++k) worst = std::max(worst, ulpDistance(a[k], std::atan2(y[k], x[k])));
+  }
+  EXPECT_LE(worst, 2.0);
+  std::printf("[ atan2 batch ] worst difference to std::atan2: %.2f ulp\n", worst);
+}
+
+TEST(FastAtan2, BatchEqualsStdAtan2AtAxesAndSignedZeros) {
+  const double values[] = {0.0, -0.0, 1.0, -1.0, 1e-300, -1e-300, 1e300, -1e300, 0.66, -2.41421356237309504880};
+  constexpr int kV = 10;
+  double y[kV * kV], x[kV * kV], a[kV * kV];
+  for (int i = 0; i < kV; ++i) {
+    for (int j = 0; j < kV; ++j) {
+      y[kV * i + j] = values[i];
+      x[kV * i + j] = values[j];
+    }
+  }
+  fastAtan2Batch(y, x, a);
+  for (int k = 0; k < kV * kV; ++k) {
+    const double b = std::atan2(y[k], x[k]);
+    EXPECT_LE(ulpDistance(a[k], b), 2.0) << y[k] << ", " << x[k];
+    EXPECT_EQ(std::signbit(a[k]), std::signbit(b)) << y[k] << ", " << x[k];
+    if (y[k] == 0.0 || x[k] == 0.0) {
+      EXPECT_EQ(a[k], b) << "exact on the axes: " << y[k] << ", " << x[k];
+    }
+  }
+  float yf[2] = {1.0f, -2.0f}, xf[2] = {1.0f, 0.5f}, af[2];
+  fastAtan2Batch(yf, xf, af);
+  EXPECT_EQ(af[1], std::atan2(-2.0f, 0.5f)) << "float forwards to std::atan2";
+}
+
 TEST(FastAtan2, DoesNotAllocate) {
   double s = 0;
   FULCRUM_EXPECT_NO_ALLOCATION({

@@ -403,10 +403,18 @@ TEST(MxtLink, OneSecondOfSilenceFaultsTheControllerAndTheClientCountsToLinkLost)
   Relayed r(0.0);
   ASSERT_EQ(r.client->connect(), Status::kOk);
   CyclePacer pacer(7.11e-3);
+  // Warm-up: on a loaded machine (the whole suite on two cores) a reply can miss its 7.11 ms window
+  // now and then; that is the client's documented kNotConverged, not this test's subject.
+  int late = 0;
   for (int k = 0; k < 50; ++k) {
     (void)pacer.wait();
-    ASSERT_EQ(r.client->hold(), Status::kOk);
+    const Status s = r.client->hold();
+    ASSERT_TRUE(s == Status::kOk || s == Status::kNotConverged) << core::toString(s);
+    late += s == Status::kNotConverged ? 1 : 0;
   }
+  EXPECT_LE(late, 10) << "most warm-up replies arrive in time";
+  if (late > 0) std::printf("note: %d of 50 warm-up replies were late (machine load)\n", late);
+  ASSERT_EQ(r.client->hold(), Status::kOk) << "the link works before the outage";
   EXPECT_LE(r.controller.tcount(), 2);
   // The network goes silent for 1 s; the client keeps its cycle.
   const double t0 = r.relay->now();

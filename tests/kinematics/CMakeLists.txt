@@ -1,5 +1,6 @@
 fulcrum_add_test_module(kinematics
   test_arm.cpp
+  test_edges.cpp
   test_instrument.cpp
   test_joint_limits.cpp
   test_opw.cpp

@@ -76,7 +76,7 @@ class Arm {
   using Jacobian = Eigen::Matrix<Scalar, 6, 9>;
 
   /// @throws InvalidInput naming the item (non-rigid poses, mount not on the flange axis, invalid
-  ///         robot, instrument or trocar parameters, reversed limits)
+  ///         robot, instrument or trocar parameters, reversed limits, NaN or negative options)
   Arm(const Isometry3<Scalar>& T_world_base, const OpwParameters<Scalar>& robot,
       const JointLimits<Scalar, 6>& limits, const Isometry3<Scalar>& T_flange_mount,
       const InstrumentParameters<Scalar>& instrument, const Trocar<Scalar>& trocar,
@@ -102,6 +102,15 @@ class Arm {
     validate(trocar);
     if (!core::allFinite(limits.lower, limits.upper) || !(limits.lower.array() <= limits.upper.array()).all()) {
       throw InvalidInput("Arm.limits", "must be finite with lower <= upper");
+    }
+    if (!(options.roll_weight_j6 >= 0 && std::isfinite(options.roll_weight_j6)) ||
+        !(options.roll_weight_instrument >= 0 && std::isfinite(options.roll_weight_instrument)) ||
+        !(options.roll_weight_j6 + options.roll_weight_instrument > 0)) {
+      throw InvalidInput("ArmOptions.roll_weight_j6/roll_weight_instrument", "must be finite, >= 0, not both 0");
+    }
+    if (!(options.max_joint_step > 0)) throw InvalidInput("ArmOptions.max_joint_step", "must be > 0 (or infinite)");
+    if (detail::checkWeights(options.branch_weights) != Status::kOk) {
+      throw InvalidInput("ArmOptions.branch_weights", "must be finite and >= 0");
     }
   }
 

@@ -57,6 +57,19 @@ void validate(const InstrumentParameters<Scalar>& p) {
   }
 }
 
+namespace detail {
+
+/// `validate` without exceptions, for the loop-rate functions: `kNonFiniteInput` for NaN/Inf in any
+/// field, `kInvalidArgument` for a non-positive shaft, a negative wrist length or reversed limits.
+template <class Scalar>
+[[nodiscard]] inline Status checkInstrument(const InstrumentParameters<Scalar>& p) noexcept {
+  if (!core::allFinite(p.shaft_length, p.pitch_to_yaw, p.yaw_to_tip)) return Status::kNonFiniteInput;
+  if (const Status s = checkLimits(p.limits); s != Status::kOk) return s;
+  return p.shaft_length > 0 && p.pitch_to_yaw >= 0 && p.yaw_to_tip >= 0 ? Status::kOk : Status::kInvalidArgument;
+}
+
+}  // namespace detail
+
 /// Points and axes of the instrument in its mount frame, for one joint configuration.
 template <class Scalar>
 struct InstrumentFrames {
@@ -72,11 +85,14 @@ struct InstrumentFrames {
 /// @param p geometry
 /// @param q joints (roll, pitch, yaw, jaw) [rad]
 /// @param[out] frames tip pose, axis points and directions in the mount frame; untouched unless `kOk`
+/// @return `kOk`; `kNonFiniteInput` (joints or parameters), `kInvalidArgument` (parameters
+///         `validate` refuses)
 template <class Scalar>
 [[nodiscard]] inline Status forward(const InstrumentParameters<Scalar>& p, const InstrumentJoints<Scalar>& q,
                                     InstrumentFrames<Scalar>& frames) noexcept {
   using std::cos;
   using std::sin;
+  if (const Status s = detail::checkInstrument(p); s != Status::kOk) return s;
   if (!core::allFinite(q)) return Status::kNonFiniteInput;
   const Scalar cr = cos(q(0)), sr = sin(q(0)), cp = cos(q(1)), sp = sin(q(1)), cy = cos(q(2)), sy = sin(q(2));
   Matrix3<Scalar> Rr, Rp, Ry;
@@ -105,12 +121,19 @@ template <class Scalar>
 /// @param[out] q (roll, pitch, yaw, jaw); untouched unless `kOk`
 /// @param position_tolerance allowed distance between the reached and the desired tip position [m]
 /// @return `kUnreachable` if the position does not follow from the orientation, `kSingular` at
-///         pitch = ±90° (roll and yaw about one axis), `kNonFiniteInput`, `kNotNormalized`
+///         pitch = ±90° (roll and yaw about one axis), `kNonFiniteInput` (pose, jaw, tolerance or
+///         parameters), `kInvalidArgument` (parameters `validate` refuses, negative tolerance),
+///         `kNotNormalized`
 template <class Scalar>
 [[nodiscard]] inline Status inverse(const InstrumentParameters<Scalar>& p, const Isometry3<Scalar>& T_mount_tip, Scalar jaw,
                                     InstrumentJoints<Scalar>& q, Scalar position_tolerance = Scalar(1e-9)) noexcept {
   using std::atan2;
-  if (!core::allFinite(T_mount_tip) || !core::allFinite(jaw)) return Status::kNonFiniteInput;
+  if (const Status s = detail::checkInstrument(p); s != Status::kOk) return s;
+  if (!core::allFinite(T_mount_tip) || !core::allFinite(jaw) || !(position_tolerance >= 0)) {
+    return std::isnan(position_tolerance) || !core::allFinite(T_mount_tip) || !core::allFinite(jaw)
+               ? Status::kNonFiniteInput
+               : Status::kInvalidArgument;
+  }
   const Matrix3<Scalar> R = T_mount_tip.linear();
   if (!core::isRotation(R)) return Status::kNotNormalized;
   // Rz(r)·Rx(p)·Ry(y): R(2,1) = sin p, R(0,1) = −sin r cos p, R(1,1) = cos r cos p,

@@ -2,9 +2,11 @@
 /// Joint limits and the choice of the in-limit inverse-kinematics branch nearest a seed.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -20,6 +22,13 @@ template <class Scalar, int N = 6>
 struct JointLimits {
   Eigen::Matrix<Scalar, N, 1> lower;  ///< [rad]
   Eigen::Matrix<Scalar, N, 1> upper;  ///< [rad]
+
+  /// How far outside a limit [rad] an inverse-kinematics branch may come out and still be taken by
+  /// `nearest`, snapped onto the limit. The inverse reproduces a configuration that sits exactly at a
+  /// limit only to rounding: over 2·10⁵ RV-6SL configurations with joints at their limits the
+  /// recomputed angle exceeded the limit by up to 4e-12 rad (5e-11 rad from the original near
+  /// singular poses). Snapping moves the flange by at most this times the arm's reach (< 1 nm).
+  static constexpr Scalar kSnapTolerance = std::is_same_v<Scalar, float> ? Scalar(1e-5) : Scalar(1e-9);
 
   /// True if every joint of q lies within [lower, upper] (with `slack` [rad]).
   template <class Derived>
@@ -44,12 +53,33 @@ struct JointLimits {
 template <class Scalar, int N = 6>
 using JointWeights = Eigen::Matrix<Scalar, N, 1>;
 
-/// The 2π copy of `angle` inside [lower, upper] nearest `seed`.
+namespace detail {
+
+/// Limits usable by the loop-rate functions: `kNonFiniteInput` for NaN/Inf, `kInvalidArgument` for
+/// a lower limit above its upper one.
+template <class Scalar, int N>
+[[nodiscard]] inline Status checkLimits(const JointLimits<Scalar, N>& limits) noexcept {
+  if (!core::allFinite(limits.lower, limits.upper)) return Status::kNonFiniteInput;
+  return (limits.lower.array() <= limits.upper.array()).all() ? Status::kOk : Status::kInvalidArgument;
+}
+
+/// Branch weights: finite (`kNonFiniteInput`) and not negative (`kInvalidArgument`).
+template <class Scalar, int N>
+[[nodiscard]] inline Status checkWeights(const JointWeights<Scalar, N>& weights) noexcept {
+  if (!core::allFinite(weights)) return Status::kNonFiniteInput;
+  return (weights.array() >= Scalar(0)).all() ? Status::kOk : Status::kInvalidArgument;
+}
+
+}  // namespace detail
+
+/// The 2π copy of `angle` inside [lower, upper] nearest `seed`; a copy at most `tolerance` outside
+/// the interval counts as inside and is snapped onto its end.
 /// @return false if no copy lies inside the interval
 template <class Scalar>
-[[nodiscard]] inline bool nearestCopyInLimits(Scalar angle, Scalar seed, Scalar lower, Scalar upper,
-                                              Scalar& out) noexcept {
+[[nodiscard]] inline bool nearestCopyInLimits(Scalar angle, Scalar seed, Scalar lower, Scalar upper, Scalar& out,
+                                              Scalar tolerance = JointLimits<Scalar, 1>::kSnapTolerance) noexcept {
   constexpr Scalar kTwoPi = Scalar(2 * M_PI);
+  const Scalar lo = lower - tolerance, hi = upper + tolerance;
   // Round to the nearest turn with a cast (no libm call on this hot path); |seed − angle| is bounded
   // by the joint ranges in practice, far inside the range of long.
   const Scalar turns = (seed - angle) / kTwoPi;
@@ -58,44 +88,54 @@ template <class Scalar>
   Scalar best = 0;
   for (int k = -1; k <= 1; ++k) {
     const Scalar c = base + Scalar(k) * kTwoPi;
-    if (c < lower || c > upper) continue;
+    if (c < lo || c > hi) continue;
     if (!found || std::abs(c - seed) < std::abs(best - seed)) {
       best = c;
       found = true;
     }
   }
   if (!found) {  // the seed may itself be far outside: search the copies inside the interval
-    const Scalar first = angle + kTwoPi * std::ceil((lower - angle) / kTwoPi);
-    if (first <= upper) {
+    const Scalar first = angle + kTwoPi * std::ceil((lo - angle) / kTwoPi);
+    if (first <= hi) {
       best = first;
       found = true;
     }
   }
-  if (found) out = best;
+  if (found) out = std::clamp(best, lower, upper);
   return found;
 }
 
 /// Chooses, among the valid branches of `solutions`, the in-limit configuration nearest `q_seed`
 /// (every joint at its nearest in-limit 2π copy; then the smallest weighted distance).
+///
+/// A branch angle up to `JointLimits::kSnapTolerance` outside a limit is taken and snapped onto it,
+/// so a configuration that `JointLimits::contains` accepts is always found again from its own pose
+/// (the inverse reproduces angles at a limit only to rounding).
 /// @param solutions branches from `inverse`
-/// @param limits joint limits
+/// @param limits joint limits (finite, lower ≤ upper)
 /// @param q_seed current configuration [rad]
-/// @param weights distance weights (≥ 0)
-/// @param[out] q_out the chosen configuration; untouched unless `kOk`
+/// @param weights distance weights (finite, ≥ 0)
+/// @param[out] q_out the chosen configuration, inside the limits; untouched unless `kOk`
 /// @param[out] branch index of the chosen branch (may be nullptr)
-/// @return `kOk`, `kUnreachable` (no valid branch), `kNoSolutionInLimits`, `kNonFiniteInput` (seed)
+/// @return `kOk`, `kUnreachable` (no valid branch), `kNoSolutionInLimits`, `kNonFiniteInput` (seed,
+///         limits or weights), `kInvalidArgument` (reversed limits, negative weights)
 template <class Scalar>
 [[nodiscard]] inline Status nearest(const OpwSolutions<Scalar>& solutions, const JointLimits<Scalar, 6>& limits,
                                     const JointVector<Scalar>& q_seed, const JointWeights<Scalar, 6>& weights,
                                     JointVector<Scalar>& q_out, int* branch = nullptr) noexcept {
   if (!core::allFinite(q_seed)) return Status::kNonFiniteInput;
+  if (const Status s = detail::checkLimits(limits); s != Status::kOk) return s;
+  if (const Status s = detail::checkWeights(weights); s != Status::kOk) return s;
   if (solutions.count() == 0) return Status::kUnreachable;
   int best = -1;
   Scalar best_cost = std::numeric_limits<Scalar>::infinity();
   JointVector<Scalar> best_q;
   constexpr Scalar kPi = Scalar(M_PI);
-  bool single_turn[6];  // a range inside (−π, π] holds no other 2π copy: a bounds check suffices
-  for (int j = 0; j < 6; ++j) single_turn[j] = limits.lower(j) >= -kPi && limits.upper(j) <= kPi;
+  constexpr Scalar kTol = JointLimits<Scalar, 6>::kSnapTolerance;
+  // A range (with the tolerance) strictly inside (−π, π) holds no other 2π copy of an angle in
+  // (−π, π]: a bounds check suffices.
+  bool single_turn[6];
+  for (int j = 0; j < 6; ++j) single_turn[j] = limits.lower(j) - kTol > -kPi && limits.upper(j) + kTol < kPi;
   for (int i = 0; i < 8; ++i) {
     if (!solutions.valid[i]) continue;
     JointVector<Scalar> c;
@@ -104,10 +144,10 @@ template <class Scalar>
     for (int j = 0; j < 6 && ok; ++j) {
       const Scalar a = solutions.q[i](j);  // in (−π, π]
       if (single_turn[j]) {
-        ok = a >= limits.lower(j) && a <= limits.upper(j);
-        c(j) = a;
+        ok = a >= limits.lower(j) - kTol && a <= limits.upper(j) + kTol;
+        c(j) = std::clamp(a, limits.lower(j), limits.upper(j));
       } else {
-        ok = nearestCopyInLimits(a, q_seed(j), limits.lower(j), limits.upper(j), c(j));
+        ok = nearestCopyInLimits(a, q_seed(j), limits.lower(j), limits.upper(j), c(j), kTol);
       }
       if (ok) {
         cost += weights(j) * (c(j) - q_seed(j)) * (c(j) - q_seed(j));

@@ -3,6 +3,7 @@
 /// singularity measures, and the geometric Jacobian.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -143,7 +144,23 @@ struct OpwSolutions {
 
 namespace detail {
 
-/// a wrapped to (−π, π]; |a| ≤ 4π (atan2 output plus an offset validated to |offset| ≤ 2π).
+/// `validate` without exceptions, for the loop-rate functions: `kNonFiniteInput` for a NaN/Inf
+/// length, offset or sign, `kInvalidArgument` for any other parameter `validate` refuses.
+template <class Scalar>
+[[nodiscard]] inline Status checkParameters(const OpwParameters<Scalar>& p) noexcept {
+  // 0·v is 0 for finite v and NaN for NaN or ±Inf: one sum tells all 19 (no branch per field).
+  Scalar zero = Scalar(0) * p.a1 + Scalar(0) * p.a2 + Scalar(0) * p.b + Scalar(0) * p.c1 + Scalar(0) * p.c2 +
+                Scalar(0) * p.c3 + Scalar(0) * p.c4;
+  bool ok = p.c2 > 0 && (p.c3 > 0 || p.a2 != 0) && p.c4 >= 0;
+  for (int i = 0; i < 6; ++i) {
+    zero += Scalar(0) * p.offsets[i] + Scalar(0) * p.signs[i];
+    ok = ok && std::abs(p.offsets[i]) <= Scalar(2 * M_PI) && std::abs(p.signs[i]) == Scalar(1);
+  }
+  if (!(zero == Scalar(0))) return Status::kNonFiniteInput;
+  return ok ? Status::kOk : Status::kInvalidArgument;
+}
+
+/// a wrapped to (−π, π]; |a| ≤ 5π (atan2 output ± π plus an offset validated to |offset| ≤ 2π).
 template <class Scalar>
 inline Scalar wrapAngle(Scalar a) noexcept {
   constexpr Scalar kPi = Scalar(M_PI);
@@ -151,6 +168,27 @@ inline Scalar wrapAngle(Scalar a) noexcept {
   while (a > kPi) a -= kTwoPi;
   while (a <= -kPi) a += kTwoPi;
   return a;
+}
+
+/// `wrapAngle` of N angles in Eigen's SIMD packets: each step subtracts or adds 2π where a mask
+/// says so (exact), so no branch depends on the angles. |a| ≤ 5π.
+template <class Scalar, int N>
+inline void wrapAngles(Scalar (&a)[N]) noexcept {
+  namespace ei = Eigen::internal;
+  using Packet = typename ei::packet_traits<Scalar>::type;
+  constexpr int kSize = ei::packet_traits<Scalar>::size;
+  const Packet pi = ei::pset1<Packet>(Scalar(M_PI)), minus_pi = ei::pset1<Packet>(Scalar(-M_PI));
+  const Packet two_pi = ei::pset1<Packet>(Scalar(2 * M_PI));
+  int i = 0;
+  for (; i + kSize <= N; i += kSize) {
+    Packet v = ei::ploadu<Packet>(a + i);
+    v = ei::psub(v, ei::pand(ei::pcmp_lt(pi, v), two_pi));
+    v = ei::psub(v, ei::pand(ei::pcmp_lt(pi, v), two_pi));
+    v = ei::padd(v, ei::pand(ei::pcmp_le(v, minus_pi), two_pi));
+    v = ei::padd(v, ei::pand(ei::pcmp_le(v, minus_pi), two_pi));
+    ei::pstoreu(a + i, v);
+  }
+  for (; i < N; ++i) a[i] = wrapAngle(a[i]);
 }
 
 /// An angle as the unit complex number (cos, sin); products add angles.
@@ -164,6 +202,32 @@ struct UnitAngle {
   [[nodiscard]] UnitAngle negated() const noexcept { return {-c, -s}; }
   [[nodiscard]] Scalar angle() const noexcept { return core::fastAtan2(s, c); }
 };
+
+/// The rounding of a stretched or folded elbow moved into the elbow angle: the wrist centre fixes φ
+/// only to δφ there (it enters the position to second order), so if the wrist's in-plane tilt
+/// ε = r02/r22 is within what δφ can explain, φ moves by Δφ = ε / (dθ23/dφ), dθ23/dφ = c2·A/h²
+/// (A + iB = c2 + k·e^{iφ}, h = |A + iB|), and the wrist becomes exactly singular. Rare path of
+/// `inverse`; `u`, `ephi` and `shape` (= (A + iB)/h) are updated only when it applies.
+template <class Scalar>
+inline void absorbElbowRounding(Scalar c2, Scalar k, const UnitAngle<Scalar>& psi3,
+                                const UnitAngle<Scalar>& direction, Scalar M02, Scalar M22, Scalar dphi, Scalar u,
+                                UnitAngle<Scalar>& ephi, UnitAngle<Scalar>& shape) noexcept {
+  using std::abs;
+  const UnitAngle<Scalar> e23 = direction * shape.conjugate() * ephi * psi3.conjugate();
+  const Scalar r02 = e23.c * M02 - e23.s * M22;
+  const Scalar r22 = e23.s * M02 + e23.c * M22;
+  const Scalar A = (c2 - k) + k * u, B = k * ephi.s;
+  const Scalar h2 = A * A + B * B;
+  if (!(abs(r22) > Scalar(0.5) && abs(c2 * A) > Scalar(0.1) * h2)) return;
+  const Scalar shift = (r02 / r22) * h2 / (c2 * A);
+  if (!(abs(shift) <= dphi)) return;
+  const Scalar cd = Scalar(1) - Scalar(0.5) * shift * shift;  // |Δφ| ≤ 1e-6: cos to rounding
+  const Scalar u2 = u * cd + Scalar(0.5) * shift * shift - ephi.s * shift;  // 1 + cos(φ + Δφ)
+  ephi = ephi * UnitAngle<Scalar>{cd, shift};
+  const Scalar A2 = (c2 - k) + k * u2, B2 = k * ephi.s;
+  const Scalar inv_h = Scalar(1) / std::sqrt(A2 * A2 + B2 * B2);
+  shape = UnitAngle<Scalar>{A2 * inv_h, B2 * inv_h};
+}
 
 /// Rotation of the forearm frame c: Rz(θ1)·Ry(θ2 + θ3).
 template <class Scalar>
@@ -229,11 +293,13 @@ inline void opwState(const OpwParameters<Scalar>& p, const JointVector<Scalar>& 
 /// @param p arm geometry
 /// @param q joint angles [rad], 6×1
 /// @param[out] T_base_flange flange pose; untouched unless `kOk`
-/// @return `kNonFiniteInput` for NaN/Inf joints
+/// @return `kNonFiniteInput` for NaN/Inf joints or parameters, `kInvalidArgument` for parameters
+///         `validate` refuses
 /// @see [Brandstoetter14] eq. (2)–(5)
 template <class Scalar>
 [[nodiscard]] inline Status forward(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q,
                                     Isometry3<Scalar>& T_base_flange) noexcept {
+  if (const Status ps = detail::checkParameters(p); ps != Status::kOk) return ps;
   if (!core::allFinite(q)) return Status::kNonFiniteInput;
   detail::OpwState<Scalar> st;
   detail::opwState(p, q, st);
@@ -251,6 +317,7 @@ template <class Scalar>
 template <class Scalar>
 [[nodiscard]] inline Status skeleton(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q,
                                      std::array<Vector3<Scalar>, 5>& points) noexcept {
+  if (const Status ps = detail::checkParameters(p); ps != Status::kOk) return ps;
   if (!core::allFinite(q)) return Status::kNonFiniteInput;
   detail::OpwState<Scalar> st;
   detail::opwState(p, q, st);
@@ -267,32 +334,38 @@ template <class Scalar>
 ///
 /// The arm plane is solved per shoulder choice from the wrist centre C = p − c4·z: the elbow angle from
 /// the law of cosines in Kahan's factored form (1 ± cos φ as products of differences, so a stretched or
-/// folded elbow loses no digits, where acos would lose half of them), then θ2 by atan2 *given* θ3, so
-/// that the wrist centre is reproduced exactly. The wrist solves R_ce = R_0cᵀ·R for
-/// Rz(θ4)Ry(θ5)Rz(θ6) with θ5 = atan2(‖(r02, r12)‖, r22), then θ6 from Ry(θ5)ᵀRz(θ4)ᵀR_ce, which
-/// keeps the orientation exact as θ5 → 0. At exact singularities the free joint comes from `q_seed`
-/// (J1 when the wrist centre is on the J1 axis, J4 when J4 and J6 align): finite and deterministic.
-/// @param p arm geometry
+/// folded elbow loses no digits, where acos would lose half of them), then θ2 *given* θ3, so that the
+/// wrist centre is reproduced exactly. The wrist solves R_ce = R_0cᵀ·R for Rz(θ4)Ry(θ5)Rz(θ6) with
+/// θ5 = atan2(‖(r02, r12)‖, r22), then θ6 from Ry(θ5)ᵀRz(θ4)ᵀR_ce, which keeps the orientation exact
+/// as θ5 → 0. At exact singularities the free joint comes from `q_seed` (J1 when the wrist centre is
+/// on the J1 axis, J4 when J4 and J6 align): finite and deterministic.
+///
+/// At a stretched or folded elbow the wrist centre fixes the elbow angle only to ~√ε (1.5e-8 rad):
+/// φ enters the position to second order there. When the wrist tilt that remains is within that
+/// uncertainty and lies in the arm plane, φ is moved inside it so that the wrist is exactly singular,
+/// and J4 follows the seed (the position changes by ~1e-16 m, the orientation stays exact).
+///
+/// Every angle is carried as a unit complex number (cos, sin) until the end, where the 24 output
+/// angles of all branches are taken in one branch-free `core::fastAtan2Batch`.
+/// @param p arm geometry (checked on every call: NaN/Inf → `kNonFiniteInput`, otherwise invalid →
+///        `kInvalidArgument`, see `validate`)
 /// @param T_base_flange target flange pose
 /// @param q_seed configuration used for free joints at singularities [rad]
 /// @param[out] out the branches; untouched unless `kOk`
 /// @return `kOk` if at least one branch is valid, `kUnreachable` if none, `kNonFiniteInput`,
-///         `kNotNormalized` (rotation part not orthonormal)
+///         `kInvalidArgument`, `kNotNormalized` (rotation part not orthonormal)
 /// @see [Brandstoetter14]
 template <class Scalar>
 [[nodiscard]] inline Status inverse(const OpwParameters<Scalar>& p, const Isometry3<Scalar>& T_base_flange,
                                     const JointVector<Scalar>& q_seed, OpwSolutions<Scalar>& out) noexcept {
   using std::abs;
-  using std::cos;
-  using std::sin;
   using std::sqrt;
   using Tol = OpwTolerances<Scalar>;
+  if (const Status ps = detail::checkParameters(p); ps != Status::kOk) return ps;
   if (!core::allFinite(T_base_flange) || !core::allFinite(q_seed)) return Status::kNonFiniteInput;
   const Matrix3<Scalar> R = T_base_flange.linear();
   if (!core::isRotation(R)) return Status::kNotNormalized;
   const std::array<Scalar, 6> seed = detail::modelAngles(p, q_seed);
-  // Angles are carried as unit complex numbers (cos, sin) and combined by multiplication; atan2 is
-  // called once per output angle, and no sin/cos of a computed angle is ever needed.
   using C = detail::UnitAngle<Scalar>;
 
   const Vector3<Scalar> Cw = T_base_flange.translation() - p.c4 * R.col(2);  // wrist centre
@@ -301,24 +374,28 @@ template <class Scalar>
   if (rho2 < -Tol::kReachSlack * (p.b * p.b + Scalar(1e-30))) return Status::kUnreachable;
   const Scalar rho = sqrt(rho2 > Scalar(0) ? rho2 : Scalar(0));
 
-  // Two shoulder choices: e^{iθ1} = e^{iα}·e^{−iβ} and −e^{iα}·e^{iβ}, α = arg(C_xy), β = core::fastAtan2(b, ρ).
+  // Two shoulder choices: e^{iθ1} = e^{iα}·e^{−iβ} and −e^{iα}·e^{iβ}, α = arg(C_xy), β = arg(ρ + i b).
   C e1[2];
   if (p.b == Scalar(0) && rho < Tol::kShoulderFree) {
     e1[0] = C::fromAngle(seed[0]);  // wrist centre on the J1 axis: J1 is free
     e1[1] = e1[0].negated();
   } else {
-    const Scalar r = sqrt(r2);
-    const C alpha{Cw.x() / r, Cw.y() / r};
-    const C beta{rho / r, p.b / r};
+    const Scalar inv_r = Scalar(1) / sqrt(r2);
+    const C alpha{Cw.x() * inv_r, Cw.y() * inv_r};
+    const C beta{rho * inv_r, p.b * inv_r};
     e1[0] = alpha * beta.conjugate();
     e1[1] = (alpha * beta).negated();
   }
 
   const Scalar k2 = p.a2 * p.a2 + p.c3 * p.c3;
   const Scalar k = sqrt(k2);
-  const C psi3{p.c3 / k, p.a2 / k};
-  const Scalar psi3_angle = core::fastAtan2(p.a2, p.c3);
-  const Scalar two_c2k = Scalar(2) * p.c2 * k;
+  const Scalar inv_k = Scalar(1) / k;
+  const C psi3{p.c3 * inv_k, p.a2 * inv_k};
+  const Scalar inv_two_c2k = Scalar(0.5) / (p.c2 * k);
+  // Rounding of u and v (below) at a stretched or folded elbow, and the elbow-angle uncertainty it
+  // leaves, with a factor 2 of margin: δφ ≈ 2·δv / max(sin φ, √δv) (at φ = 0 a v of δv reads as
+  // φ = √(2δv)); measured rounding of v up to 0.6·δv.
+  const Scalar dv = Scalar(4) * std::numeric_limits<Scalar>::epsilon() * (p.c2 + k) * (p.c2 + k) / (p.c2 * k);
 
   // The arm plane of each shoulder choice: wrist centre (x, z), and the law of cosines in Kahan's
   // factored form, accurate at a stretched and at a folded elbow: u = 1 + cos φ, v = 1 − cos φ, with φ
@@ -329,66 +406,126 @@ template <class Scalar>
     xs[s] = Cw.x() * e1[s].c + Cw.y() * e1[s].s - p.a1;
     zs[s] = Cw.z() - p.c1;
     ds[s] = sqrt(xs[s] * xs[s] + zs[s] * zs[s]);  // metre-scale values: no overflow, no need for hypot
-    us[s] = (ds[s] - (p.c2 - k)) * (ds[s] + (p.c2 - k)) / two_c2k;
-    vs[s] = ((p.c2 + k) - ds[s]) * ((p.c2 + k) + ds[s]) / two_c2k;
+    us[s] = (ds[s] - (p.c2 - k)) * (ds[s] + (p.c2 - k)) * inv_two_c2k;
+    vs[s] = ((p.c2 + k) - ds[s]) * ((p.c2 + k) + ds[s]) * inv_two_c2k;
     reach[s] = us[s] >= -Tol::kReachSlack && vs[s] >= -Tol::kReachSlack;  // else beyond reach, or inside the fold
   }
   if (!reach[0] && !reach[1]) return Status::kUnreachable;
-  OpwSolutions<Scalar>& sol = out;
-  for (int i = 0; i < 8; ++i) {
-    sol.valid[i] = false;
-    sol.q[i].setZero();
-    sol.singularity[i] = OpwSingularity<Scalar>{};
+
+  // The unit complex numbers of the output angles as (y, x) pairs for one batched atan2: θ1 of
+  // shoulder s in slot s; θ2…θ6 of branch j = 2s + e (shoulder s, elbow e) in slots [2 + 5j, 7 + 5j);
+  // padded to whole SIMD packets.
+  constexpr int kPacket = std::is_same_v<Scalar, double> ? Eigen::internal::packet_traits<double>::size : 1;
+  constexpr int kSlots = (22 + kPacket - 1) / kPacket * kPacket;
+  Scalar ang_y[kSlots], ang_x[kSlots], angle[kSlots];
+  for (int i = 0; i < kSlots; ++i) {
+    ang_y[i] = Scalar(0);
+    ang_x[i] = Scalar(1);
   }
+  bool wrist_free[4] = {false, false, false, false};
+  bool elbow_free[2] = {false, false};
+  Scalar wrist_measure[4] = {0, 0, 0, 0};
+  const Scalar sqrt_dv = sqrt(dv);
   for (int s = 0; s < 2; ++s) {
     if (!reach[s]) continue;
-    const Scalar theta1 = e1[s].angle();
     const Scalar x = xs[s], z = zs[s], d = ds[s];
+    const Scalar u0 = us[s] > Scalar(0) ? us[s] : Scalar(0);
+    const Scalar v0 = vs[s] > Scalar(0) ? vs[s] : Scalar(0);
+    const Scalar sphi_abs = sqrt(u0 * v0);
+    const Scalar cphi = Scalar(0.5) * (u0 - v0);
+    // A wrist centre on the shoulder itself (folded elbow with c2 = k) leaves θ2 free: from the seed.
+    elbow_free[s] = d < Tol::kShoulderFree;
+    const Scalar inv_d = Scalar(1) / d;
+    const C direction = elbow_free[s] ? C::fromAngle(seed[1]) : C{z * inv_d, x * inv_d};  // angle from z towards x
+    // θ2 = arg(direction) − arg(c2 + k·e^{iφ}), with c2 + k·cos φ = (c2 − k) + k·u free of
+    // cancellation; both elbows share |c2 + k·e^{iφ}|.
+    const Scalar A = (p.c2 - k) + k * u0, B = k * sphi_abs;
+    const Scalar inv_h = Scalar(1) / sqrt(A * A + B * B);
+    // Rz(θ1)ᵀ·R, columns 0 and 2 (all the wrist needs): rows M0, M1, M2. R_ce = Ry(θ2 + θ3)ᵀ·M.
+    const C& a1 = e1[s];
+    ang_y[s] = a1.s;
+    ang_x[s] = a1.c;
+    const Scalar M00 = a1.c * R(0, 0) + a1.s * R(1, 0), M02 = a1.c * R(0, 2) + a1.s * R(1, 2);
+    const Scalar M10 = -a1.s * R(0, 0) + a1.c * R(1, 0), M12 = -a1.s * R(0, 2) + a1.c * R(1, 2);
+    const Scalar M20 = R(2, 0), M22 = R(2, 2);
+    // Stretched or folded elbow (δφ = 2δv / max(sin φ, √δv) above the free-wrist threshold) with the
+    // wrist's out-of-plane tilt r12 = M12 at the threshold: the elbow angle may be moved (below).
+    const bool near_singular_elbow =
+        Scalar(2) * dv > Tol::kWristFree * std::max(sphi_abs, sqrt_dv) && abs(M12) < Tol::kWristFree && !elbow_free[s];
+    for (int e = 0; e < 2; ++e) {
+      const int j = 2 * s + e;
+      C ephi{cphi, e == 0 ? sphi_abs : -sphi_abs};
+      C shape{A * inv_h, (e == 0 ? B : -B) * inv_h};  // (c2 + k·e^{iφ}) / |·|
+      if (near_singular_elbow) {
+        detail::absorbElbowRounding(p.c2, k, psi3, direction, M02, M22, Scalar(2) * dv / std::max(sphi_abs, sqrt_dv), u0, ephi,
+                                    shape);
+      }
+      const C e2 = elbow_free[s] ? direction : direction * shape.conjugate();
+      const C e23 = e2 * ephi * psi3.conjugate();  // θ2 + θ3 = θ2 + φ − ψ3
+      const Scalar Rce00 = e23.c * M00 - e23.s * M20;
+      const Scalar Rce02 = e23.c * M02 - e23.s * M22;
+      const Scalar Rce20 = e23.s * M00 + e23.c * M20;
+      const Scalar Rce22 = e23.s * M02 + e23.c * M22;
+      const Scalar Rce10 = M10, Rce12 = M12;
+      const Scalar sin5 = sqrt(Rce02 * Rce02 + Rce12 * Rce12);
+      wrist_free[j] = sin5 < Tol::kWristFree;
+      C e4;
+      if (wrist_free[j]) {
+        e4 = C::fromAngle(seed[3]);
+      } else {
+        const Scalar inv5 = Scalar(1) / sin5;
+        e4 = C{Rce02 * inv5, Rce12 * inv5};
+      }
+      // sin θ5 projected on θ4 (equals sin5 unless J4 is free); s5² + c5² = 1 to rounding.
+      const Scalar s5 = e4.c * Rce02 + e4.s * Rce12;
+      const Scalar c5 = Rce22;
+      // θ6 from the O(1) entries of Rz(θ6) = Ry(θ5)ᵀ·Rz(θ4)ᵀ·R_ce: exact as θ5 → 0.
+      const Scalar m00 = c5 * (e4.c * Rce00 + e4.s * Rce10) - s5 * Rce20;
+      const Scalar m10 = -e4.s * Rce00 + e4.c * Rce10;
+      const C e3 = ephi * psi3.conjugate();  // θ3 = φ − ψ3
+      Scalar* y = ang_y + 2 + 5 * j;
+      Scalar* xx = ang_x + 2 + 5 * j;
+      y[0] = e2.s, xx[0] = e2.c;
+      y[1] = e3.s, xx[1] = e3.c;
+      y[2] = e4.s, xx[2] = e4.c;
+      y[3] = s5, xx[3] = c5;
+      y[4] = m10, xx[4] = m00;
+      wrist_measure[j] = abs(s5);
+    }
+  }
+  core::fastAtan2Batch(ang_y, ang_x, angle);
+
+  // Controller angles sign·(θ + offset) of all 8 branches, wrapped together.
+  constexpr Scalar kPi = Scalar(M_PI);
+  Scalar qs[48];  // branch i, joint m at 6i + m
+  for (int j = 0; j < 4; ++j) {
+    const int s = j / 2;
+    const Scalar* a = angle + 2 + 5 * j;
+    // Free joints exactly as seeded.
+    const Scalar t[6] = {angle[s], elbow_free[s] ? seed[1] : a[0], a[1], wrist_free[j] ? seed[3] : a[2], a[3], a[4]};
+    const Scalar flipped[6] = {t[0], t[1], t[2], t[3] + kPi, -t[4], t[5] - kPi};
+    for (int m = 0; m < 6; ++m) {
+      qs[6 * j + m] = (t[m] + p.offsets[m]) * p.signs[m];
+      qs[6 * (j + 4) + m] = (flipped[m] + p.offsets[m]) * p.signs[m];
+    }
+  }
+  detail::wrapAngles(qs);
+
+  OpwSolutions<Scalar>& sol = out;
+  for (int i = 0; i < 8; ++i) {
+    const int j = i % 4, s = j / 2;
+    sol.valid[i] = reach[s];
+    if (!reach[s]) {
+      sol.q[i].setZero();
+      sol.singularity[i] = OpwSingularity<Scalar>{};
+      continue;
+    }
+    sol.q[i] = Eigen::Map<const JointVector<Scalar>>(qs + 6 * i);
     const Scalar u = us[s] > Scalar(0) ? us[s] : Scalar(0);
     const Scalar v = vs[s] > Scalar(0) ? vs[s] : Scalar(0);
-    const Scalar sphi_abs = sqrt(u * v);
-    const Scalar cphi = Scalar(0.5) * (u - v);
-    const Scalar phi_abs = Scalar(2) * core::fastAtan2(sqrt(v), sqrt(u));
-    // A wrist centre on the shoulder itself (folded elbow with c2 = k) leaves θ2 free: from the seed.
-    const bool elbow_free = d < Tol::kShoulderFree;
-    const C direction = elbow_free ? C::fromAngle(seed[1]) : C{z / d, x / d};  // angle from z towards x
-    for (int e = 0; e < 2; ++e) {
-      const Scalar sphi = e == 0 ? sphi_abs : -sphi_abs;
-      const C ephi{cphi, sphi};
-      // θ2 = arg(x + i…) − arg(c2 + k·e^{iφ}); c2 + k·cos φ = (c2 − k) + k·u without cancellation.
-      const Scalar A = (p.c2 - k) + k * u, B = k * sphi;
-      const Scalar h = sqrt(A * A + B * B);
-      const C e2 = elbow_free ? direction : direction * C{A / h, B / h}.conjugate();
-      const C e23 = e2 * ephi * psi3.conjugate();  // θ2 + θ3 = θ2 + φ − ψ3
-      const Scalar t2 = elbow_free ? seed[1] : e2.angle();
-      const Scalar t3 = (e == 0 ? phi_abs : -phi_abs) - psi3_angle;
-      const Matrix3<Scalar> Rce = detail::rotation0c(e1[s].s, e1[s].c, e23.s, e23.c).transpose() * R;
-      const Scalar sin5 = sqrt(Rce(0, 2) * Rce(0, 2) + Rce(1, 2) * Rce(1, 2));
-      const bool wrist_free = sin5 < Tol::kWristFree;
-      const C e4 = wrist_free ? C::fromAngle(seed[3]) : C{Rce(0, 2) / sin5, Rce(1, 2) / sin5};
-      // sin θ5 projected on θ4 (equals sin5 unless J4 is free).
-      const Scalar s5 = e4.c * Rce(0, 2) + e4.s * Rce(1, 2);
-      const Scalar c5 = Rce(2, 2);
-      const Scalar t4 = wrist_free ? seed[3] : e4.angle();
-      const Scalar t5 = core::fastAtan2(s5, c5);
-      // θ6 from the O(1) entries of Rz(θ6) = Ry(θ5)ᵀ·Rz(θ4)ᵀ·R_ce: exact as θ5 → 0.
-      const Scalar n5 = sqrt(s5 * s5 + c5 * c5);
-      const Scalar m00 = (c5 / n5) * (e4.c * Rce(0, 0) + e4.s * Rce(1, 0)) - (s5 / n5) * Rce(2, 0);
-      const Scalar m10 = -e4.s * Rce(0, 0) + e4.c * Rce(1, 0);
-      const Scalar t6 = core::fastAtan2(m10, m00);
-      constexpr Scalar kPi = Scalar(M_PI);
-      const Scalar theta[2][6] = {{theta1, t2, t3, t4, t5, t6}, {theta1, t2, t3, t4 + kPi, -t5, t6 - kPi}};
-      for (int w = 0; w < 2; ++w) {
-        const int i = 2 * s + e + 4 * w;
-        for (int j = 0; j < 6; ++j) {
-          sol.q[i](j) = detail::wrapAngle((theta[w][j] + p.offsets[j]) * p.signs[j]);
-        }
-        sol.valid[i] = true;
-        sol.singularity[i].wrist = abs(s5) / n5;
-        sol.singularity[i].shoulder = rho;
-        sol.singularity[i].elbow = u < v ? u : v;
-      }
-    }
+    sol.singularity[i].wrist = wrist_measure[j];
+    sol.singularity[i].shoulder = rho;
+    sol.singularity[i].elbow = u < v ? u : v;
   }
   return Status::kOk;
 }
@@ -411,6 +548,7 @@ template <class Scalar>
 [[nodiscard]] inline Status jacobian(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q,
                                      Eigen::Matrix<Scalar, 6, 6>& J_base_flange,
                                      Isometry3<Scalar>* T_base_flange = nullptr) noexcept {
+  if (const Status ps = detail::checkParameters(p); ps != Status::kOk) return ps;
   if (!core::allFinite(q)) return Status::kNonFiniteInput;
   detail::OpwState<Scalar> st;
   detail::opwState(p, q, st);

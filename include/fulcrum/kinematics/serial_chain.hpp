@@ -54,6 +54,19 @@ struct DhChain {
   Isometry3<Scalar> T_linkN_tool = Isometry3<Scalar>::Identity();  ///< fixed transform after joint N
 };
 
+namespace detail {
+
+/// A chain usable by the loop-rate functions: every DH entry and both fixed transforms finite
+/// (`kNonFiniteInput` otherwise).
+template <class Scalar, int N>
+[[nodiscard]] inline Status checkChain(const DhChain<Scalar, N>& chain) noexcept {
+  bool finite = core::allFinite(chain.T_base_link0, chain.T_linkN_tool);
+  for (const DhJoint<Scalar>& j : chain.joints) finite = finite && core::allFinite(j.a, j.alpha, j.d, j.theta_offset);
+  return finite ? Status::kOk : Status::kNonFiniteInput;
+}
+
+}  // namespace detail
+
 /// Forward kinematics of a DH chain.
 /// @param chain the chain
 /// @param q joint angles [rad], N×1
@@ -63,6 +76,7 @@ template <class Scalar, int N>
                                     Isometry3<Scalar>& T_base_tool) noexcept {
   using std::cos;
   using std::sin;
+  if (const Status s = detail::checkChain(chain); s != Status::kOk) return s;
   if (!core::allFinite(q)) return Status::kNonFiniteInput;
   Isometry3<Scalar> T = chain.T_base_link0;
   for (int i = 0; i < N; ++i) {
@@ -83,6 +97,7 @@ template <class Scalar, int N>
                                      Isometry3<Scalar>* T_base_tool = nullptr) noexcept {
   using std::cos;
   using std::sin;
+  if (const Status s = detail::checkChain(chain); s != Status::kOk) return s;
   if (!core::allFinite(q)) return Status::kNonFiniteInput;
   std::array<Vector3<Scalar>, N> z, o;
   Isometry3<Scalar> T = chain.T_base_link0;
@@ -130,7 +145,9 @@ struct DlsReport {
 /// @param[out] q_out the solution; written only when `kOk`
 /// @param options tolerances and damping
 /// @param[out] report iterations and final errors (may be nullptr)
-/// @return `kOk`, `kNotConverged`, `kNonFiniteInput`, `kNotNormalized`
+/// @return `kOk`, `kNotConverged`, `kNonFiniteInput` (pose, seed, chain, limits or options),
+///         `kInvalidArgument` (reversed limits, negative tolerances or iterations, max_step ≤ 0),
+///         `kNotNormalized`
 template <class Scalar, int N>
 [[nodiscard]] inline Status inverseDls(const DhChain<Scalar, N>& chain, const JointLimits<Scalar, N>& limits,
                                        const Isometry3<Scalar>& T_base_target,
@@ -139,6 +156,15 @@ template <class Scalar, int N>
                                        const DlsOptions<Scalar>& options = DlsOptions<Scalar>(),
                                        DlsReport<Scalar>* report = nullptr) noexcept {
   using Vec = Eigen::Matrix<Scalar, N, 1>;
+  if (const Status s = detail::checkChain(chain); s != Status::kOk) return s;
+  if (const Status s = detail::checkLimits(limits); s != Status::kOk) return s;
+  if (!core::allFinite(options.position_tolerance, options.rotation_tolerance, options.damping, options.max_step)) {
+    return Status::kNonFiniteInput;
+  }
+  if (options.max_iterations < 0 || options.position_tolerance < 0 || options.rotation_tolerance < 0 ||
+      !(options.max_step > 0)) {
+    return Status::kInvalidArgument;
+  }
   if (!core::allFinite(T_base_target) || !core::allFinite(q_seed)) return Status::kNonFiniteInput;
   if (!core::isRotation(T_base_target.linear())) return Status::kNotNormalized;
   Vec q = q_seed.cwiseMax(limits.lower).cwiseMin(limits.upper);

@@ -40,6 +40,18 @@ void validate(const Trocar<Scalar>& t) {
   }
 }
 
+namespace detail {
+
+/// `validate` without exceptions: `kNonFiniteInput` for NaN/Inf, `kInvalidArgument` for a negative
+/// depth or outside length.
+template <class Scalar>
+[[nodiscard]] inline Status checkTrocar(const Trocar<Scalar>& t) noexcept {
+  if (!core::allFinite(t.p_world_fulcrum, t.min_depth, t.min_outside)) return Status::kNonFiniteInput;
+  return t.min_depth >= 0 && t.min_outside >= 0 ? Status::kOk : Status::kInvalidArgument;
+}
+
+}  // namespace detail
+
 /// The instrument configuration that puts the tip at a pose with the shaft through the fulcrum.
 template <class Scalar>
 struct RcmSolution {
@@ -64,13 +76,16 @@ struct RcmSolution {
 /// @param[out] out shaft frame, depth and wrist angles; untouched unless `kOk`
 /// @return `kOk`; `kTooCloseToFulcrum` (depth below `min_depth`); `kUnreachable` (the shaft would have
 ///         to enter deeper than its length allows); `kSingular` (the yaw axis passes through the
-///         fulcrum); `kNonFiniteInput`; `kNotNormalized`
+///         fulcrum); `kNonFiniteInput` (pose, trocar or instrument); `kInvalidArgument` (trocar or
+///         instrument parameters `validate` refuses); `kNotNormalized`
 template <class Scalar>
 [[nodiscard]] inline Status solveRcm(const Trocar<Scalar>& trocar, const InstrumentParameters<Scalar>& instrument,
                                      const Isometry3<Scalar>& T_world_tip, RcmSolution<Scalar>& out) noexcept {
   using std::abs;
   using std::cos;
   using std::sin;
+  if (const Status s = detail::checkTrocar(trocar); s != Status::kOk) return s;
+  if (const Status s = detail::checkInstrument(instrument); s != Status::kOk) return s;
   if (!core::allFinite(T_world_tip)) return Status::kNonFiniteInput;
   const Matrix3<Scalar> R = T_world_tip.linear();
   if (!core::isRotation(R)) return Status::kNotNormalized;
@@ -114,6 +129,7 @@ template <class Scalar>
 template <class Scalar>
 [[nodiscard]] inline Status fulcrumError(const Trocar<Scalar>& trocar, const Isometry3<Scalar>& T_world_mount,
                                          Scalar& error) noexcept {
+  if (const Status s = detail::checkTrocar(trocar); s != Status::kOk) return s;
   if (!core::allFinite(T_world_mount)) return Status::kNonFiniteInput;
   const Vector3<Scalar> z = T_world_mount.linear().col(2);
   error = (trocar.p_world_fulcrum - T_world_mount.translation()).cross(z).norm() / z.norm();
