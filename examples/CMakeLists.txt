@@ -122,6 +122,11 @@ if(FULCRUM_BUILD_TESTS)
       COMMAND fulcrum-demo --part ${part} --quick --out ${CMAKE_CURRENT_BINARY_DIR}/demo-test-${part})
     set_tests_properties(example.demo_${part} PROPERTIES LABELS example TIMEOUT 300)
   endforeach()
+  # Part c over 50 drawn tasks: every one completes, with no refused (branch-switching) MXT target.
+  add_test(NAME example.demo_c_seeds_1_to_50
+    COMMAND sh -c "mkdir -p \"$1\" && for s in $(seq 1 50); do \"$0\" --part c --quick --no-figures --seed $s --out \"$1\" > \"$1/seed_$s.log\" 2>&1 || { echo \"seed $s failed:\"; cat \"$1/seed_$s.log\"; exit 1; }; done; echo 'seeds 1-50 complete'"
+      $<TARGET_FILE:fulcrum-demo> ${CMAKE_CURRENT_BINARY_DIR}/demo-test-c-seeds)
+  set_tests_properties(example.demo_c_seeds_1_to_50 PROPERTIES LABELS example TIMEOUT 900)
 endif()
 
 # The PHANToM adapter (examples/drivers/phantom) needs OpenHaptics' HD API: built only where its

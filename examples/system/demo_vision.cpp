@@ -47,7 +47,7 @@ bool partC(const Options& o, std::string& report) {
   }
   const auto& arm = scene.instrument();
   kinematics::ArmJoints<double> q0;
-  if (arm.solve(scene.straightTip(start), 0.0, defaultSeed(), q0) != Status::kOk) return false;
+  if (arm.solveStart(scene.straightTip(start), 0.0, defaultSeed(), q0) != Status::kOk) return false;
   std::printf("  part c: stereo servo to the laser dot through MXT ...\n");
   std::fflush(stdout);
   PatientSideArm hw(q0);

@@ -209,7 +209,7 @@ RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& ta
   kinematics::ArmJoints<double> q;
   kinematics::ArmJoints<double> seed;
   seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
-  if ((out.failure = arm.solve(scene.straightTip(start), 0.0, seed, q)) != Status::kOk) return out;
+  if ((out.failure = arm.solveStart(scene.straightTip(start), 0.0, seed, q)) != Status::kOk) return out;
 
   vision::SwitchingServo<double> servo(model, ls.servo);
   vision::SwitchingOptions<double> shadow_options = ls.servo;
@@ -333,7 +333,7 @@ bool drawTask(const Scene& scene, Rng& rng, Vector3d& start, Vector3d& target, i
     start = scene.cameraToWorld(sc);
     kinematics::ArmJoints<double> seed, q;
     seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
-    if (scene.instrument().solve(scene.straightTip(start), 0.0, seed, q) != Status::kOk) continue;
+    if (scene.instrument().solveStart(scene.straightTip(start), 0.0, seed, q) != Status::kOk) continue;
     kinematics::ArmJoints<double> q2;
     if (scene.instrument().solve(scene.straightTip(target), 0.0, q, q2) != Status::kOk) continue;
     Vector2d px;

@@ -188,6 +188,37 @@ TEST_F(ArmTest, MaxJointStepRefusesABranchSwitch) {
   EXPECT_EQ(strict.solve(target, 0.3, seed, out), Status::kStepTooLarge);
 }
 
+TEST_F(ArmTest, SolveStartReachesThePoseWithAWiderMarginAndNoStepCheck) {
+  ArmOptions<double> options;
+  options.max_joint_step = 0.05;
+  const Arm<double> strict = config_.makeArm(0, options);
+  ArmJoints<double> seed;
+  seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
+  std::mt19937_64 rng(fulcrum::test::kSeed + 510);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int solved = 0;
+  for (int t = 0; t < 200; ++t) {
+    const Eigen::Vector3d dir = nominalDirection(arm_) + 0.3 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const Isometry3<double> target = tipPose(arm_, dir, 0.06 + 0.04 * u(rng), u(rng), 0.5 * u(rng), 0.5 * u(rng));
+    ArmJoints<double> start, near;
+    ArmSolveInfo<double> info;
+    if (strict.solveStart(target, 0.3, seed, start, &info) != Status::kOk) continue;
+    ++solved;
+    Isometry3<double> T;
+    ASSERT_EQ(strict.forward(start, T), Status::kOk);
+    EXPECT_LE((T.matrix() - target.matrix()).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_TRUE(strict.limits().contains(start.robot));
+    EXPECT_EQ(start.instrument(0), seed.instrument(0)) << "the roll of the seed is held";
+    double fe = 1;
+    ASSERT_EQ(strict.fulcrumError(start, fe), Status::kOk);
+    EXPECT_LE(fe, 1e-12);
+    // From the start itself, solve keeps it (the step check applies to tracking, not to the start).
+    ASSERT_EQ(strict.solve(target, 0.3, start, near), Status::kOk);
+    EXPECT_LE((near.robot - start.robot).cwiseAbs().maxCoeff(), 1e-9);
+  }
+  EXPECT_GE(solved, 150);
+}
+
 TEST_F(ArmTest, ShareRollKeepsJ6AndRollNearMidRange) {
   ArmOptions<double> share;
   share.roll_rule = RollRule::kShareRoll;
@@ -298,6 +329,7 @@ TEST_F(ArmTest, LoopFunctionsDoNotAllocate) {
   double e = 0;
   FULCRUM_EXPECT_NO_ALLOCATION({
     (void)arm_.solve(target, 0.3, seed, out);
+    (void)arm_.solveStart(target, 0.3, seed, out);
     (void)arm_.forward(out, T);
     (void)arm_.jacobian(out, J);
     (void)arm_.fulcrumError(out, e);

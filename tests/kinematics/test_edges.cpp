@@ -182,6 +182,68 @@ TEST(KinematicsEdges, StretchedElbowWithStraightWristKeepsJ4OfTheSeed) {
               worst_pose);
 }
 
+// The score `widestMargin` maximises, recomputed here from its definition.
+double marginScore(const JointVector<double>& q, const JointLimits<double, 6>& l, const OpwSingularity<double>& s) {
+  double m = 0.5 * std::min(s.wrist, s.elbow);
+  for (int j = 0; j < 6; ++j) {
+    m = std::min(m, std::min(q(j) - l.lower(j), l.upper(j) - q(j)) / (l.upper(j) - l.lower(j)));
+  }
+  return m;
+}
+
+TEST(KinematicsEdges, WidestMarginStartsAwayFromLimitsAndSingularities) {
+  // The start of `fulcrum-demo --part c --seed 4`: nearest to the gantry's home seed put J4 at
+  // −2.735 rad of its −2.793 limit; the first servo motion then crossed it and the arm could only
+  // switch branch (refused as an over-speed target). The wrist-flipped branch has J4 = 0.41.
+  const auto p = makeRv6sl<double>();
+  const auto limits = makeRv6slLimits<double>();
+  const JointVector<double> q_near_limit =
+      (JointVector<double>() << 0.342, -0.326, 1.834, -2.735, 1.380, 0.279).finished();
+  const JointVector<double> home = (JointVector<double>() << 0.0, 0.6, 1.2, 0.0, 0.9, 0.0).finished();
+  Isometry3d T;
+  OpwSolutions<double> sol;
+  ASSERT_EQ(forward(p, q_near_limit, T), Status::kOk);
+  ASSERT_EQ(inverse(p, T, home, sol), Status::kOk);
+  JointVector<double> qn, qw;
+  int bn = -1, bw = -1;
+  ASSERT_EQ(nearest(sol, limits, home, qn, &bn), Status::kOk);
+  ASSERT_EQ(widestMargin(sol, limits, home, qw, &bw), Status::kOk);
+  EXPECT_NEAR(qn(3), -2.735, 1e-9) << "nearest keeps the branch next to J4's limit";
+  EXPECT_GT(std::abs(qw(3) - limits.lower(3)), 1.0) << qw.transpose();
+  EXPECT_GT(marginScore(qw, limits, sol.singularity[bw]), marginScore(qn, limits, sol.singularity[bn]));
+  Isometry3d Tw;
+  ASSERT_EQ(forward(p, qw, Tw), Status::kOk);
+  EXPECT_LE((Tw.matrix() - T.matrix()).cwiseAbs().maxCoeff(), 1e-14);
+
+  // On random poses: the chosen branch reaches the pose, lies inside the limits and scores at least
+  // as well as every other in-limit branch.
+  std::mt19937_64 rng(fulcrum::test::kSeed + 304);
+  for (int t = 0; t < 5000; ++t) {
+    const JointVector<double> q = test::randomInLimits<double, 6>(limits, rng);
+    ASSERT_EQ(forward(p, q, T), Status::kOk);
+    ASSERT_EQ(inverse(p, T, home, sol), Status::kOk);
+    ASSERT_EQ(widestMargin(sol, limits, home, qw, &bw), Status::kOk);
+    ASSERT_TRUE(limits.contains(qw));
+    ASSERT_EQ(forward(p, qw, Tw), Status::kOk);
+    EXPECT_LE((Tw.matrix() - T.matrix()).cwiseAbs().maxCoeff(), 1e-12);
+    const double chosen = marginScore(qw, limits, sol.singularity[bw]);
+    for (int i = 0; i < 8; ++i) {
+      OpwSolutions<double> one = sol;
+      for (int k = 0; k < 8; ++k) one.valid[k] = k == i && sol.valid[i];
+      JointVector<double> qi;
+      if (nearest(one, limits, home, qi) != Status::kOk) continue;
+      EXPECT_GE(chosen, marginScore(qi, limits, sol.singularity[i]) - 1e-12) << "branch " << i;
+    }
+  }
+  JointVector<double> untouched = JointVector<double>::Constant(7.0);
+  EXPECT_EQ(widestMargin(sol, limits, JointVector<double>::Constant(std::nan("")).eval(), untouched),
+            Status::kNonFiniteInput);
+  JointLimits<double, 6> bad = limits;
+  bad.upper(1) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(widestMargin(sol, bad, home, untouched), Status::kNonFiniteInput);
+  EXPECT_TRUE((untouched.array() == 7.0).all());
+}
+
 // --- NaN / Inf in every field of every parameter struct --------------------------------------------
 
 const double kBad[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),

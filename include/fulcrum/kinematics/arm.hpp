@@ -126,37 +126,19 @@ class Arm {
   ///         `kStepTooLarge`; `kNonFiniteInput`, `kNotNormalized`
   [[nodiscard]] Status solve(const Isometry3<Scalar>& T_world_tip, Scalar jaw, const ArmJoints<Scalar>& seed,
                              ArmJoints<Scalar>& out, ArmSolveInfo<Scalar>* info = nullptr) const noexcept {
-    if (!core::allFinite(jaw) || !core::allFinite(seed.robot, seed.instrument)) return Status::kNonFiniteInput;
-    RcmSolution<Scalar> rcm;
-    Status s = solveRcm(trocar_, instrument_, T_world_tip, rcm);
-    if (s != Status::kOk) return s;
-    const auto& il = instrument_.limits;
-    // Rounding slack, so that a rigid endoscope (pitch and yaw limited to [0, 0]) is solvable; the
-    // outputs are clamped into the limits.
-    constexpr Scalar kSlack = Scalar(1e-9);
-    if (rcm.pitch < il.lower(1) - kSlack || rcm.pitch > il.upper(1) + kSlack || rcm.yaw < il.lower(2) - kSlack ||
-        rcm.yaw > il.upper(2) + kSlack || jaw < il.lower(3) || jaw > il.upper(3)) {
-      return Status::kNoSolutionInLimits;
-    }
-    rcm.pitch = std::clamp(rcm.pitch, il.lower(1), il.upper(1));
-    rcm.yaw = std::clamp(rcm.yaw, il.lower(2), il.upper(2));
-    const Scalar roll0 = std::clamp(seed.instrument(0), il.lower(0), il.upper(0));
-    JointVector<Scalar> q;
-    OpwSolutions<Scalar> branches;
-    int branch = -1;
-    s = solveRobot(rcm, roll0, seed.robot, branches, q, branch);
-    if (s != Status::kOk) return s;
-    Scalar roll = roll0;
-    if (options_.roll_rule == RollRule::kShareRoll) shareRoll(q, roll);
-    if ((q - seed.robot).cwiseAbs().maxCoeff() > options_.max_joint_step) return Status::kStepTooLarge;
-    out.robot = q;
-    out.instrument << roll, rcm.pitch, rcm.yaw, jaw;
-    if (info != nullptr) {
-      info->branch = branch;
-      info->depth = rcm.depth;
-      info->singularity = branches.singularity[branch];
-    }
-    return Status::kOk;
+    return solveWith(BranchChoice::kNearestSeed, T_world_tip, jaw, seed, out, info);
+  }
+
+  /// `solve` for a *start* configuration: of the robot branches inside the limits, the one that keeps
+  /// the widest margin to them and to the wrist and elbow singularities (`widestMargin`; the seed only
+  /// picks 2π copies and the held roll), and no `max_joint_step` check. Use it where a motion begins
+  /// from a pose rather than from the arm's current joints: the seed-nearest branch can sit next to a
+  /// limit (J4 at −157° of ±160° on some trocar poses), and the first motion then has nowhere to go
+  /// but a branch switch.
+  /// @return as `solve`, without `kStepTooLarge`
+  [[nodiscard]] Status solveStart(const Isometry3<Scalar>& T_world_tip, Scalar jaw, const ArmJoints<Scalar>& seed,
+                                  ArmJoints<Scalar>& out, ArmSolveInfo<Scalar>* info = nullptr) const noexcept {
+    return solveWith(BranchChoice::kWidestMargin, T_world_tip, jaw, seed, out, info);
   }
 
   /// Forward kinematics: the tip pose of a joint state.
@@ -255,8 +237,47 @@ class Arm {
   [[nodiscard]] const ArmOptions<Scalar>& options() const noexcept { return options_; }
 
  private:
+  enum class BranchChoice { kNearestSeed, kWidestMargin };
+
+  Status solveWith(BranchChoice choice, const Isometry3<Scalar>& T_world_tip, Scalar jaw, const ArmJoints<Scalar>& seed,
+                   ArmJoints<Scalar>& out, ArmSolveInfo<Scalar>* info) const noexcept {
+    if (!core::allFinite(jaw) || !core::allFinite(seed.robot, seed.instrument)) return Status::kNonFiniteInput;
+    RcmSolution<Scalar> rcm;
+    Status s = solveRcm(trocar_, instrument_, T_world_tip, rcm);
+    if (s != Status::kOk) return s;
+    const auto& il = instrument_.limits;
+    // Rounding slack, so that a rigid endoscope (pitch and yaw limited to [0, 0]) is solvable; the
+    // outputs are clamped into the limits.
+    constexpr Scalar kSlack = Scalar(1e-9);
+    if (rcm.pitch < il.lower(1) - kSlack || rcm.pitch > il.upper(1) + kSlack || rcm.yaw < il.lower(2) - kSlack ||
+        rcm.yaw > il.upper(2) + kSlack || jaw < il.lower(3) || jaw > il.upper(3)) {
+      return Status::kNoSolutionInLimits;
+    }
+    rcm.pitch = std::clamp(rcm.pitch, il.lower(1), il.upper(1));
+    rcm.yaw = std::clamp(rcm.yaw, il.lower(2), il.upper(2));
+    const Scalar roll0 = std::clamp(seed.instrument(0), il.lower(0), il.upper(0));
+    JointVector<Scalar> q;
+    OpwSolutions<Scalar> branches;
+    int branch = -1;
+    s = solveRobot(choice, rcm, roll0, seed.robot, branches, q, branch);
+    if (s != Status::kOk) return s;
+    Scalar roll = roll0;
+    if (options_.roll_rule == RollRule::kShareRoll) shareRoll(q, roll);
+    if (choice == BranchChoice::kNearestSeed && (q - seed.robot).cwiseAbs().maxCoeff() > options_.max_joint_step) {
+      return Status::kStepTooLarge;
+    }
+    out.robot = q;
+    out.instrument << roll, rcm.pitch, rcm.yaw, jaw;
+    if (info != nullptr) {
+      info->branch = branch;
+      info->depth = rcm.depth;
+      info->singularity = branches.singularity[branch];
+    }
+    return Status::kOk;
+  }
+
   // Flange target for a given instrument roll, then OPW inverse and branch choice.
-  Status solveRobot(const RcmSolution<Scalar>& rcm, Scalar roll, const JointVector<Scalar>& seed,
+  Status solveRobot(BranchChoice choice, const RcmSolution<Scalar>& rcm, Scalar roll, const JointVector<Scalar>& seed,
                     OpwSolutions<Scalar>& branches, JointVector<Scalar>& q, int& branch) const noexcept {
     using std::cos;
     using std::sin;
@@ -269,6 +290,7 @@ class Arm {
     const Isometry3<Scalar> T_base_flange = T_base_world_ * T_world_mount * T_mount_flange_;
     const Status s = inverse(robot_, T_base_flange, seed, branches);
     if (s != Status::kOk) return s;
+    if (choice == BranchChoice::kWidestMargin) return widestMargin(branches, limits_, seed, q, &branch);
     return nearest(branches, limits_, seed, options_.branch_weights, q, &branch);
   }
 

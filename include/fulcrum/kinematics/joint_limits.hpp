@@ -165,6 +165,60 @@ template <class Scalar>
   return Status::kOk;
 }
 
+/// Chooses, among the valid branches of `solutions`, the in-limit configuration that keeps the
+/// widest margin to the joint limits and to the wrist and elbow singularities: the largest
+/// min(min_j min(q_j − lower_j, upper_j − q_j) / (upper_j − lower_j), wrist / 2, elbow / 2), with
+/// `OpwSingularity`'s measures (|sin θ5| and 1 − |cos φ|, each joint at its in-limit 2π copy nearest
+/// `q_seed`). For a *start* configuration, where the seed is only a hint: a start next to a limit (a
+/// wrist at J4's limit, say) or next to a singularity (J5 near 0, where J4 and J6 spin) leaves the
+/// first motion nowhere to go but a branch switch. Ties (within 1e-12) go to the branch nearer the seed.
+/// @param solutions branches from `inverse`
+/// @param limits joint limits (finite, lower ≤ upper; a zero range counts as no margin)
+/// @param q_seed configuration whose 2π copies are preferred [rad]
+/// @param[out] q_out the chosen configuration, inside the limits; untouched unless `kOk`
+/// @param[out] branch index of the chosen branch (may be nullptr)
+/// @return as `nearest`
+template <class Scalar>
+[[nodiscard]] inline Status widestMargin(const OpwSolutions<Scalar>& solutions, const JointLimits<Scalar, 6>& limits,
+                                         const JointVector<Scalar>& q_seed, JointVector<Scalar>& q_out,
+                                         int* branch = nullptr) noexcept {
+  if (!core::allFinite(q_seed)) return Status::kNonFiniteInput;
+  if (const Status s = detail::checkLimits(limits); s != Status::kOk) return s;
+  if (solutions.count() == 0) return Status::kUnreachable;
+  constexpr Scalar kTol = JointLimits<Scalar, 6>::kSnapTolerance;
+  int best = -1;
+  Scalar best_margin = -1, best_cost = 0;
+  JointVector<Scalar> best_q;
+  for (int i = 0; i < 8; ++i) {
+    if (!solutions.valid[i]) continue;
+    JointVector<Scalar> c;
+    bool ok = true;
+    Scalar margin = std::numeric_limits<Scalar>::infinity();
+    for (int j = 0; j < 6 && ok; ++j) {
+      ok = nearestCopyInLimits(solutions.q[i](j), q_seed(j), limits.lower(j), limits.upper(j), c(j), kTol);
+      if (!ok) break;
+      const Scalar range = limits.upper(j) - limits.lower(j);
+      const Scalar m = range > 0 ? std::min(c(j) - limits.lower(j), limits.upper(j) - c(j)) / range : Scalar(0);
+      margin = std::min(margin, m);
+    }
+    if (!ok) continue;
+    const OpwSingularity<Scalar>& sing = solutions.singularity[i];
+    margin = std::min({margin, Scalar(0.5) * sing.wrist, Scalar(0.5) * sing.elbow});
+    const Scalar cost = (c - q_seed).squaredNorm();
+    if (best < 0 || margin > best_margin + Scalar(1e-12) ||
+        (std::abs(margin - best_margin) <= Scalar(1e-12) && cost < best_cost)) {
+      best = i;
+      best_margin = margin;
+      best_cost = cost;
+      best_q = c;
+    }
+  }
+  if (best < 0) return Status::kNoSolutionInLimits;
+  q_out = best_q;
+  if (branch != nullptr) *branch = best;
+  return Status::kOk;
+}
+
 /// `nearest` with unit weights.
 template <class Scalar>
 [[nodiscard]] inline Status nearest(const OpwSolutions<Scalar>& solutions, const JointLimits<Scalar, 6>& limits,
