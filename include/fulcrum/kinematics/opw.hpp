@@ -345,7 +345,7 @@ template <class Scalar>
 /// uncertainty and lies in the arm plane, φ is moved inside it so that the wrist is exactly singular,
 /// and J4 follows the seed (the position changes by ~1e-16 m, the orientation stays exact).
 ///
-/// Every angle is carried as a unit complex number (cos, sin) until the end, where the 24 output
+/// Every angle is carried as a unit complex number (cos, sin) until the end, where the 22 output
 /// angles of all branches are taken in one branch-free `core::fastAtan2Batch`.
 /// @param p arm geometry (checked on every call: NaN/Inf → `kNonFiniteInput`, otherwise invalid →
 ///        `kInvalidArgument`, see `validate`)
