@@ -139,6 +139,7 @@ TEST(MxtCodec, RandomPacketsRoundTrip) {
     p.ccount = static_cast<std::uint32_t>(rng());
     for (MxtMonitor& m : p.monitor) {
       m.recv_type = static_cast<std::uint16_t>(type(rng));
+      if (m.recv_type == 1 || m.recv_type == 2) m.recv_type = 3;  // a pose/joint slot must be finite
       for (auto& b : m.data) b = static_cast<std::uint8_t>(byte(rng));
     }
     Bytes a{}, b{};

@@ -1,2 +1,3 @@
 fulcrum_add_test_module(io
-  test_demonstration.cpp)
+  test_demonstration.cpp
+  test_json.cpp)

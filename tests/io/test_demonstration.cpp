@@ -176,7 +176,7 @@ TEST(Jigsaws, Transcriptions) {
     return test::invalidInputMessage([&] { (void)readJigsawsTranscription(s, "t.txt"); });
   };
   EXPECT_NE(error("61 145 G1\n100 200 G2\n").find("t.txt:2: overlaps"), std::string::npos);
-  EXPECT_NE(error("61 45 G1\n").find("t.txt:1: needs 1 ≤ start ≤ end"), std::string::npos);
+  EXPECT_NE(error("61 45 G1\n").find("t.txt:1: needs 1 <= start <= end"), std::string::npos);
   EXPECT_NE(error("61 145 X1\n").find("t.txt:1: expected 'start end G<k>'"), std::string::npos);
   EXPECT_NE(error("61 145\n").find("t.txt:1"), std::string::npos);
   EXPECT_NE(error("").find("no gestures"), std::string::npos);

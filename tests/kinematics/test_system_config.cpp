@@ -70,5 +70,30 @@ TEST(SystemConfig, MalformedFilesNameTheItem) {
   EXPECT_THROW((void)loadSystemConfig("/nonexistent/gantry.json"), InvalidInput);
 }
 
+TEST(SystemConfig, HostileFilesAreInvalidInputNamingFileLineAndField) {
+  // Issue 23: no nlohmann exception escapes, numbers that overflow and deep nesting are refused,
+  // and every message (the endoscope's too) starts with the file.
+  const std::string good = toJson(SystemConfig::paperDefault());
+  const auto expectMessage = [&](const std::string& from, const std::string& to, const std::string& expect) {
+    std::string text = good;
+    const std::size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    const std::string m = messageOf(text);
+    EXPECT_EQ(m.rfind("gantry.json:", 0), 0U) << m;
+    EXPECT_NE(m.find(expect), std::string::npos) << "'" << m << "' lacks '" << expect << "'";
+  };
+  expectMessage("\"left\"", "5", "arms[0].name");
+  expectMessage("\"rv6sl\"", "7", "arms[0].robot: expected a string");
+  expectMessage("\"rv6sl\"", "\"" + std::string(5000, 'r') + "\"", "unknown robot 'rrrrrrrr");
+  expectMessage("\"version\": 1", "\"version\": 4294967297", "version");
+  expectMessage("\"fulcrum\": [", "\"fulcrum\": [1e400, ", "number out of range");
+  expectMessage("\"arms\":", "\"x\": " + std::string(1000, '{') + ", \"arms\":", "nested deeper than");
+  expectMessage("\"tool\": \"endoscope\"", "\"tool\": \"instrument\"", "no arm holds the endoscope");
+  expectMessage("\"tool\": \"instrument\"", "\"tool\": \"endoscope\"", "a second endoscope arm");
+  const std::string m = messageOf(good);
+  EXPECT_EQ(m, "");
+}
+
 }  // namespace
 }  // namespace fulcrum::kinematics

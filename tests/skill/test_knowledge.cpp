@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -252,8 +253,43 @@ TEST(KnowledgeBase, MalformedFilesAreRefusedNamingTheField) {
   refuse("\"linear_velocity\":", "\"linear_velocity\": -1, \"x\":", "linear_velocity");
   EXPECT_NE(test::invalidInputMessage([&] {
               (void)parseKnowledgeBase(good.substr(0, good.size() / 2), "kb.json");
-            }).find("malformed JSON"),
+            }).find("JSON syntax error"),
             std::string::npos);
+  // Issue 23: hostile values are refused at load time, naming the field, cut to an excerpt.
+  refuse("\"linear_velocity\":", "\"linear_velocity\": \"inf\", \"x\":", "general.limits.linear_velocity");
+  refuse("\"linear_acceleration\":", "\"linear_acceleration\": \"inf\", \"x\":", "linear_acceleration");
+  refuse("\"rate\":", "\"rate\": 1e308, \"x\":", "general.rate: must be in [1, 1e+05]");
+  refuse("\"rate\":", "\"rate\": 1e400, \"x\":", "number out of range");
+  refuse("\"force_factor\":", "\"force_factor\": -1.5, \"x\":", "general.force_factor");
+  refuse("\"hold\":", "\"hold\": -0.1, \"x\":", "general.hold");
+  refuse("\"duration\":", "\"duration\": 0, \"x\":", ".duration: must be > 0");
+  refuse("\"duration\":", "\"duration\": -3, \"x\":", ".duration");
+  refuse("\"version\": 1", "\"version\": 4294967297", "version", true);
+  refuse("\"anchor\":", "\"deep\": " + std::string(20000, '[') + std::string(20000, ']') + ", \"anchor\":",
+         "nested deeper than 64 levels");
+  refuse("\"anchor\":", "\"anchor\": 1, \"anchor\":", "duplicate key 'anchor'");
+  refuse("\"kind\": \"linear\"", "\"kind\": 7", "kind");  // in the embedded task: no type_error escapes
+  {
+    // Plane axes that are not orthonormal (a 2D primitive's plane).
+    std::string text = good;
+    const std::size_t plane = text.find("\"plane\"");
+    ASSERT_NE(plane, std::string::npos);
+    const std::size_t x = text.find("\"x\"", plane);
+    const std::size_t open = text.find('[', x);
+    text.replace(open, text.find(']', open) - open + 1, "[1, 0.5, 0]");
+    const std::string msg = test::invalidInputMessage([&] { (void)parseKnowledgeBase(text, "kb.json"); });
+    EXPECT_NE(msg.find(".plane: x and y must be orthonormal"), std::string::npos) << msg;
+  }
+  {
+    // Finding 23.7: makespan × rate used to reach a size_t conversion of inf; now bounded.
+    KnowledgeBase slow = r.knowledge;
+    slow.general.rate = 1e5;
+    for (Primitive& p : slow.primitives) p.duration = 1e5;
+    for (task::Tasklet& t : slow.task.tasklets) t.max_duration = std::numeric_limits<double>::infinity();
+    const KnowledgeBase back = parseKnowledgeBase(toJson(slow), "kb.json");  // each value is in range
+    const std::string msg = test::invalidInputMessage([&] { (void)instantiate(back, patient()); });
+    EXPECT_NE(msg.find("max_samples"), std::string::npos) << msg;
+  }
   EXPECT_NE(
       test::invalidInputMessage([] { (void)loadKnowledgeBase("/nonexistent/kb.json"); }).find("cannot open"),
       std::string::npos);

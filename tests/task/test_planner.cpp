@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -130,31 +131,36 @@ TEST(Planner, CompleteOnStnInstancesAgainstBoostBellmanFord) {
 }
 
 // The optimum equals the best of all 2^k orientations of the exclusions, each solved as an STN.
+// The brute-force optimum over every orientation of the exclusions (written and implicit).
+double bruteForceMakespan(const Task& t) {
+  const std::vector<Relation> rels = t.allRelations();
+  std::vector<int> ex;
+  for (std::size_t i = 0; i < rels.size(); ++i)
+    if (rels[i].type == RelationType::kExcludes) ex.push_back(static_cast<int>(i));
+  double best = std::numeric_limits<double>::infinity();
+  for (unsigned mask = 0; mask < (1U << ex.size()); ++mask) {
+    std::vector<bool> use(rels.size(), true);
+    TemporalNetwork net = detail::baseNetwork(t, rels, use);
+    for (std::size_t j = 0; j < ex.size(); ++j) {
+      const Relation& e = rels[static_cast<std::size_t>(ex[j])];
+      if (mask & (1U << j)) {
+        net.add(detail::startPoint(e.b), detail::endPoint(e.a), 0.0);
+      } else {
+        net.add(detail::startPoint(e.a), detail::endPoint(e.b), 0.0);
+      }
+    }
+    if (net.solve()) best = std::min(best, detail::earliestMakespan(net, static_cast<int>(t.tasklets.size())));
+  }
+  return best;
+}
+
 TEST(Planner, OptimumEqualsBruteForceOverOrientations) {
   std::mt19937_64 rng(fulcrum::test::kSeed + 803);
   std::size_t compared = 0;
   for (int k = 0; k < 300; ++k) {
     const Task t = test::randomTask(rng, 6, 3, 1, 5);
     const PlanResult r = plan(t);
-    const std::vector<Relation> rels = t.allRelations();
-    std::vector<int> ex;
-    for (std::size_t i = 0; i < rels.size(); ++i) {
-      if (rels[i].type == RelationType::kExcludes) ex.push_back(static_cast<int>(i));
-    }
-    double best = std::numeric_limits<double>::infinity();
-    for (unsigned mask = 0; mask < (1U << ex.size()); ++mask) {
-      std::vector<bool> use(rels.size(), true);
-      TemporalNetwork net = detail::baseNetwork(t, rels, use);
-      for (std::size_t j = 0; j < ex.size(); ++j) {
-        const Relation& e = rels[static_cast<std::size_t>(ex[j])];
-        if (mask & (1U << j)) {
-          net.add(detail::startPoint(e.b), detail::endPoint(e.a), 0.0);
-        } else {
-          net.add(detail::startPoint(e.a), detail::endPoint(e.b), 0.0);
-        }
-      }
-      if (net.solve()) best = std::min(best, detail::earliestMakespan(net, static_cast<int>(t.tasklets.size())));
-    }
+    const double best = bruteForceMakespan(t);
     ASSERT_EQ(r.consistent, std::isfinite(best));
     if (r.consistent) {
       EXPECT_NEAR(r.makespan, best, 1e-9);
@@ -166,6 +172,77 @@ TEST(Planner, OptimumEqualsBruteForceOverOrientations) {
     }
   }
   EXPECT_GE(compared, 100U);
+}
+
+TEST(Planner, SharedTrackBoundKeepsTheOptimum) {
+  // Tasklets sharing tracks (implicit exclusions, where the per-track bound prunes), with written
+  // relations including `=` inside a track (where it must not apply): optimum = brute force.
+  std::mt19937_64 rng(fulcrum::test::kSeed + 811);
+  std::uniform_int_distribution<int> track(0, 1), pick(0, 5), kind(0, 2);
+  std::uniform_real_distribution<double> d(0.5, 3.0), w(0.0, 2.0);
+  int compared = 0;
+  for (int k = 0; k < 200; ++k) {
+    Task t;
+    for (int i = 0; i < 6; ++i) {
+      const double a = d(rng);
+      t.tasklets.push_back(test::tasklet("t" + std::to_string(i), "tr" + std::to_string(track(rng)), a, a + w(rng)));
+    }
+    for (int r = 0; r < 3; ++r) {
+      int a = pick(rng), b = pick(rng);
+      if (a == b) continue;
+      const int kd = kind(rng);
+      if (kd == 0 && a > b) std::swap(a, b);
+      t.relations.push_back({kd == 0 ? RelationType::kPrecedes : kd == 1 ? RelationType::kSynchronous
+                                                                         : RelationType::kExcludes,
+                             a, b, false});
+    }
+    const double best = bruteForceMakespan(t);
+    const PlanResult r = plan(t);
+    ASSERT_EQ(r.consistent, std::isfinite(best)) << k;
+    EXPECT_FALSE(r.budget_exhausted);
+    if (r.consistent) {
+      EXPECT_NEAR(r.makespan, best, 1e-9) << k;
+      expectSatisfied(t, r);
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 50);
+}
+
+TEST(Planner, ManyTaskletsOnOneTrackAreQuick) {
+  // Finding 23.4: 12 tasklets on one track (66 implicit exclusions) ran past 120 s; with the
+  // per-track bound the first schedule is optimal and proven so at once.
+  Task t;
+  for (int i = 0; i < 40; ++i) t.tasklets.push_back(test::tasklet("t" + std::to_string(i), "left", 1.0 + 0.01 * i, 5.0));
+  const PlanResult r = plan(t);
+  ASSERT_TRUE(r.consistent);
+  EXPECT_FALSE(r.budget_exhausted);
+  double sum = 0;
+  for (const Tasklet& x : t.tasklets) sum += x.min_duration;
+  EXPECT_NEAR(r.makespan, sum, 1e-9);
+  EXPECT_LT(r.nodes, 10000) << "the bound prunes every other orientation";
+  expectSatisfied(t, r);
+}
+
+TEST(Planner, BudgetStopsTheSearchWithTheBestScheduleFound) {
+  // Written exclusions across tracks: the per-track bound does not apply, the search is exponential.
+  Task t;
+  for (int i = 0; i < 14; ++i)
+    t.tasklets.push_back(test::tasklet("t" + std::to_string(i), "tr" + std::to_string(i), 1.0 + 0.1 * i, 5.0));
+  for (int a = 0; a < 14; ++a)
+    for (int b = a + 1; b < 14; ++b) t.relations.push_back({RelationType::kExcludes, a, b, false});
+  PlanOptions o;
+  o.max_nodes = 5000;
+  const PlanResult r = plan(t, o);
+  EXPECT_TRUE(r.budget_exhausted);
+  ASSERT_TRUE(r.consistent) << "the first descent finds a schedule";
+  EXPECT_LE(r.nodes, 5001);
+  expectSatisfied(t, r);
+  o.max_nodes = 1LL << 40;
+  o.max_seconds = 0.05;
+  const PlanResult timed = plan(t, o);
+  EXPECT_TRUE(timed.budget_exhausted);
+  EXPECT_TRUE(timed.consistent);
 }
 
 TEST(TemporalNetwork, IncrementalEqualsBatchAfterManyConstraints) {

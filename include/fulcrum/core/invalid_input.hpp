@@ -2,8 +2,10 @@
 /// `InvalidInput`: the exception that setup code (files, meshes, task definitions) throws.
 #pragma once
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 
 namespace fulcrum::core {
@@ -24,6 +26,26 @@ class InvalidInput : public std::invalid_argument {
  private:
   std::string item_;
 };
+
+/// The longest excerpt of outside text a message quotes [characters].
+inline constexpr std::size_t kMaxExcerpt = 40;
+
+/// A short, printable excerpt of outside text (a file's line, a name) for an `InvalidInput`
+/// message: at most `max` characters, control and non-ASCII bytes shown as '?', "..." appended
+/// when cut — so a hostile 1 MB line never becomes a 1 MB message.
+/// @param s the text
+/// @param max the longest excerpt
+[[nodiscard]] inline std::string excerpt(std::string_view s, std::size_t max = kMaxExcerpt) {
+  std::string out;
+  const std::size_t n = s.size() < max ? s.size() : max;
+  out.reserve(n + 3);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    out.push_back(c >= 0x20 && c < 0x7f ? static_cast<char>(c) : '?');
+  }
+  if (s.size() > max) out += "...";
+  return out;
+}
 
 }  // namespace fulcrum::core
 

@@ -10,9 +10,13 @@
 #pragma once
 
 #include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -31,16 +35,55 @@ struct CameraInfo {
   Eigen::Matrix<double, 3, 4> projection = Eigen::Matrix<double, 3, 4>::Zero();  ///< projection_matrix P
 };
 
+/// The largest image width or height a calibration file may give [px].
+inline constexpr int kMaxImageSize = 65536;
+
 namespace detail {
 
-inline YAML::Node loadYaml(const std::string& path) {
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InvalidInput(path, "cannot be opened");
-  } catch (const YAML::Exception& e) {
-    throw InvalidInput(path + ":" + std::to_string(e.mark.line + 1), "is not valid YAML: " + e.msg);
+// A key that appears twice in one map (yaml-cpp keeps the first silently). Iterative; the depth is
+// bounded by yaml-cpp's own parser limit.
+inline void checkDuplicateKeys(const YAML::Node& root, const std::string& path) {
+  std::vector<YAML::Node> todo{root};
+  while (!todo.empty()) {
+    const YAML::Node n = todo.back();
+    todo.pop_back();
+    if (n.IsMap()) {
+      std::set<std::string> keys;
+      for (const auto& kv : n) {
+        const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : std::string("<non-scalar key>");
+        if (!keys.insert(k).second) {
+          throw InvalidInput(path + ":" + std::to_string(kv.first.Mark().line + 1),
+                             "duplicate key '" + core::excerpt(k) + "'");
+        }
+        todo.push_back(kv.second);
+      }
+    } else if (n.IsSequence()) {
+      for (const auto& v : n) todo.push_back(v);
+    }
   }
+}
+
+inline YAML::Node parseYaml(const std::string& text, const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    throw InvalidInput(path + ":" + std::to_string(e.mark.line + 1),
+                       "nested too deeply for a calibration file (yaml-cpp's limit)");
+  } catch (const YAML::Exception& e) {
+    const std::string at = e.mark.is_null() ? path : path + ":" + std::to_string(e.mark.line + 1);
+    throw InvalidInput(at, "is not valid YAML: " + core::excerpt(e.msg, 160));
+  }
+  checkDuplicateKeys(root, path);
+  return root;
+}
+
+inline YAML::Node loadYaml(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InvalidInput(path, "cannot be opened");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseYaml(ss.str(), path);
 }
 
 inline Eigen::MatrixXd yamlMatrix(const YAML::Node& root, const std::string& path, const char* key, int rows,
@@ -67,7 +110,7 @@ inline Eigen::MatrixXd yamlMatrix(const YAML::Node& root, const std::string& pat
     }
     return out;
   } catch (const YAML::Exception& e) {
-    throw InvalidInput(where, "holds a value that is not a number: " + e.msg);
+    throw InvalidInput(where, "holds a value that is not a number: " + core::excerpt(e.msg, 160));
   }
 }
 
@@ -78,14 +121,18 @@ inline void checkRotation(const Eigen::Matrix3d& R, const std::string& where) {
 
 }  // namespace detail
 
-/// Loads one ROS camera_info YAML file.
-/// @param path the file
+/// Reads one ROS camera_info YAML document.
+/// @param text the document
+/// @param path the file's name for messages
 /// @return the calibration
-/// @throws InvalidInput naming the file and field: missing file, YAML syntax (with its line), a
-///         missing key, wrong matrix shape or count, non-numbers, a distortion model other than
-///         plumb_bob (5 coefficients), non-positive size or focal lengths, a non-rotation R
-[[nodiscard]] inline CameraInfo loadCameraInfo(const std::string& path) {
-  const YAML::Node root = detail::loadYaml(path);
+/// @throws InvalidInput naming the file and field: YAML syntax (with its line),
+///         nesting past yaml-cpp's limit, a duplicate key, a missing key, wrong matrix shape or
+///         count, non-numbers, a distortion model other than plumb_bob (5 coefficients), a size
+///         outside [1, `kMaxImageSize`], non-positive focal lengths, a camera matrix with skew or a
+///         third row other than (0 0 1), a principal point more than an image size outside the
+///         image, a non-rotation R
+[[nodiscard]] inline CameraInfo parseCameraInfo(const std::string& text, const std::string& path) {
+  const YAML::Node root = detail::parseYaml(text, path);
   if (!root.IsMap()) throw InvalidInput(path, "is not a camera_info map");
   CameraInfo info;
   try {
@@ -96,19 +143,28 @@ inline void checkRotation(const Eigen::Matrix3d& R, const std::string& where) {
     if (root["camera_name"]) info.name = root["camera_name"].as<std::string>();
     const std::string model = root["distortion_model"] ? root["distortion_model"].as<std::string>() : "";
     if (model != "plumb_bob") {
-      throw InvalidInput(path + ": distortion_model", "'" + model + "' is not supported (plumb_bob only)");
+      throw InvalidInput(path + ": distortion_model", "'" + core::excerpt(model) + "' is not supported (plumb_bob only)");
     }
   } catch (const YAML::Exception& e) {
-    throw InvalidInput(path, "holds a field of the wrong type: " + e.msg);
+    throw InvalidInput(path, "holds a field of the wrong type: " + core::excerpt(e.msg, 160));
   }
-  if (info.camera.width <= 0 || info.camera.height <= 0)
-    throw InvalidInput(path + ": image_width", "must be positive");
+  if (info.camera.width <= 0 || info.camera.width > kMaxImageSize)
+    throw InvalidInput(path + ": image_width", "must be in [1, " + std::to_string(kMaxImageSize) + "]");
+  if (info.camera.height <= 0 || info.camera.height > kMaxImageSize)
+    throw InvalidInput(path + ": image_height", "must be in [1, " + std::to_string(kMaxImageSize) + "]");
   const Eigen::MatrixXd K = detail::yamlMatrix(root, path, "camera_matrix", 3, 3);
   const Eigen::MatrixXd D = detail::yamlMatrix(root, path, "distortion_coefficients", 1, 5);
   info.rectification = detail::yamlMatrix(root, path, "rectification_matrix", 3, 3);
   info.projection = detail::yamlMatrix(root, path, "projection_matrix", 3, 4);
   if (!(K(0, 0) > 0 && K(1, 1) > 0))
     throw InvalidInput(path + ": camera_matrix", "needs positive focal lengths");
+  // K = [fx 0 cx; 0 fy cy; 0 0 1]: the pinhole model has no skew, and the principal point lies
+  // within an image's size of the image.
+  if (K(0, 1) != 0.0 || K(1, 0) != 0.0 || K(2, 0) != 0.0 || K(2, 1) != 0.0 || K(2, 2) != 1.0)
+    throw InvalidInput(path + ": camera_matrix", "must be [fx 0 cx; 0 fy cy; 0 0 1] (no skew)");
+  const double w = info.camera.width, h = info.camera.height;
+  if (!(K(0, 2) >= -w && K(0, 2) <= 2 * w && K(1, 2) >= -h && K(1, 2) <= 2 * h))
+    throw InvalidInput(path + ": camera_matrix", "principal point more than an image size outside the image");
   detail::checkRotation(info.rectification, path + ": rectification_matrix");
   info.camera.fx = K(0, 0);
   info.camera.fy = K(1, 1);
@@ -120,6 +176,17 @@ inline void checkRotation(const Eigen::Matrix3d& R, const std::string& where) {
   info.camera.p2 = D(0, 3);
   info.camera.k3 = D(0, 4);
   return info;
+}
+
+/// Loads one ROS camera_info YAML file (see `parseCameraInfo`).
+/// @param path the file
+/// @throws InvalidInput when the file cannot be read, or as `parseCameraInfo`
+[[nodiscard]] inline CameraInfo loadCameraInfo(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InvalidInput(path, "cannot be opened");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseCameraInfo(ss.str(), path);
 }
 
 /// Loads a stereo calibration: two camera_info files and, optionally, an extrinsics file.

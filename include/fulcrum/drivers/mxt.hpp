@@ -288,6 +288,9 @@ inline void encode(const MxtPacket& p, std::array<std::uint8_t, kMxtPacketSize>&
   }
   if (p.send_io_type > 2 || p.recv_io_type > 2) return refuse(MxtReject::kUnknownIoType);
   if (!detail::finiteBlock(p.send_type, p.data)) return refuse(MxtReject::kNonFinite);
+  for (const MxtMonitor& m : p.monitor) {
+    if (!detail::finiteBlock(m.recv_type, m.data)) return refuse(MxtReject::kNonFinite);
+  }
   out = p;
   if (why != nullptr) *why = MxtReject::kNone;
   return Status::kOk;

@@ -3,9 +3,11 @@
 /// validated `TetMesh`; errors name the file and line.
 #pragma once
 
+#include <charconv>
 #include <cstddef>
 #include <fstream>
 #include <istream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <unordered_map>
@@ -51,7 +53,7 @@ class MshLines {
   void parse(const std::string& line, const char* what, T&... out) const {
     std::istringstream ss(line);
     ((ss >> out), ...);
-    if (!ss) fail(std::string("malformed ") + what + ": '" + line + "'");
+    if (!ss) fail(std::string("malformed ") + what + ": '" + core::excerpt(line) + "'");
   }
   [[nodiscard]] int line() const noexcept { return line_; }
 
@@ -74,6 +76,7 @@ class MshLines {
   detail::MshLines lines(in, name);
   std::string line;
   double version = 0.0;
+  std::string version_text;
   int file_type = 0, data_size = 0;
   std::vector<Eigen::Vector3d> nodes;
   std::vector<long> tags;
@@ -102,34 +105,51 @@ class MshLines {
   };
   while (lines.next(line)) {
     if (line == "$MeshFormat") {
-      lines.parse(lines.mustNext("version"), "$MeshFormat line", version, file_type, data_size);
+      lines.parse(lines.mustNext("version"), "$MeshFormat line", version_text, file_type, data_size);
+      // The version as written ("4.1", "2.2"): a float comparison would print 4.1000000000000001 as
+      // "4.100000".
+      if (version_text == "4.1") {
+        version = 4.1;
+      } else if (version_text == "2.2") {
+        version = 2.2;
+      } else {
+        lines.fail("unsupported .msh version '" + core::excerpt(version_text) + "' (4.1 and 2.2 are read)");
+      }
       if (file_type != 0) lines.fail("binary .msh files are not supported: save the mesh as ASCII (Gmsh: -format msh41 -save_all)");
-      if (version != 4.1 && version != 2.2) lines.fail("unsupported .msh version " + std::to_string(version) + " (4.1 and 2.2 are read)");
       have_format = true;
     } else if (line == "$Nodes") {
       if (!have_format) lines.fail("$Nodes before $MeshFormat");
       if (version == 2.2) {
         long n = 0;
         lines.parse(lines.mustNext("node count"), "node count", n);
+        if (n < 0) lines.fail("negative node count");
         for (long k = 0; k < n; ++k) {
           const std::string l = lines.mustNext("node");
           std::istringstream ss(l);
           long tag = 0;
           std::string rest;
-          if (!(ss >> tag)) lines.fail("malformed node line: '" + l + "'");
+          if (!(ss >> tag)) lines.fail("malformed node line: '" + core::excerpt(l) + "'");
           std::getline(ss, rest);
           addNode(tag, rest);
         }
       } else {
         long blocks = 0, n = 0, lo = 0, hi = 0;
         lines.parse(lines.mustNext("$Nodes header"), "$Nodes header", blocks, n, lo, hi);
+        if (blocks < 0 || n < 0) lines.fail("negative count in the $Nodes header");
         for (long b = 0; b < blocks; ++b) {
           int dim = 0, ent = 0, parametric = 0;
           long count = 0;
           lines.parse(lines.mustNext("node block"), "node block header", dim, ent, parametric, count);
-          std::vector<long> block_tags(static_cast<std::size_t>(count));
-          for (long k = 0; k < count; ++k) lines.parse(lines.mustNext("node tag"), "node tag", block_tags[static_cast<std::size_t>(k)]);
-          for (long k = 0; k < count; ++k) addNode(block_tags[static_cast<std::size_t>(k)], lines.mustNext("node coordinates"));
+          if (count < 0) lines.fail("negative node count in a node block");
+          // Grown as the tags are read, never sized by the count: a count larger than the file
+          // ends in "unexpected end of file", not in a huge allocation.
+          std::vector<long> block_tags;
+          for (long k = 0; k < count; ++k) {
+            long tag = 0;
+            lines.parse(lines.mustNext("node tag"), "node tag", tag);
+            block_tags.push_back(tag);
+          }
+          for (const long tag : block_tags) addNode(tag, lines.mustNext("node coordinates"));
         }
       }
       if (lines.mustNext("$EndNodes") != "$EndNodes") lines.fail("expected $EndNodes");
@@ -139,28 +159,40 @@ class MshLines {
       if (version == 2.2) {
         long n = 0;
         lines.parse(lines.mustNext("element count"), "element count", n);
+        if (n < 0) lines.fail("negative element count");
         for (long k = 0; k < n; ++k) {
           const std::string l = lines.mustNext("element");
           std::istringstream ss(l);
           long tag = 0;
           int type = 0, ntags = 0;
-          if (!(ss >> tag >> type >> ntags) || ntags < 0) lines.fail("malformed element line: '" + l + "'");
-          std::vector<long> t(static_cast<std::size_t>(ntags));
-          for (auto& v : t) ss >> v;
+          if (!(ss >> tag >> type >> ntags) || ntags < 0) lines.fail("malformed element line: '" + core::excerpt(l) + "'");
+          // Every tag takes at least two characters of the line.
+          if (static_cast<std::size_t>(ntags) > l.size() / 2) lines.fail("element line with " + std::to_string(ntags) + " tags is too short for them");
+          long first_tag = 0;
+          for (int k = 0; k < ntags; ++k) {
+            long v = 0;
+            ss >> v;
+            if (k == 0) first_tag = v;
+          }
+          if (!ss) lines.fail("malformed element tags: '" + core::excerpt(l) + "'");
+          if (first_tag < std::numeric_limits<int>::min() || first_tag > std::numeric_limits<int>::max())
+            lines.fail("physical tag " + std::to_string(first_tag) + " does not fit an int");
           if (type == 11) lines.fail("quadratic (10-node) tetrahedra are not supported: mesh with order 1");
           if (type != 4) continue;
           std::vector<long> ids(4);
           for (auto& v : ids) ss >> v;
-          if (!ss) lines.fail("malformed tetrahedron line: '" + l + "'");
-          addTet(ids, ntags > 0 ? static_cast<int>(t[0]) : 0);
+          if (!ss) lines.fail("malformed tetrahedron line: '" + core::excerpt(l) + "'");
+          addTet(ids, static_cast<int>(first_tag));
         }
       } else {
         long blocks = 0, n = 0, lo = 0, hi = 0;
         lines.parse(lines.mustNext("$Elements header"), "$Elements header", blocks, n, lo, hi);
+        if (blocks < 0 || n < 0) lines.fail("negative count in the $Elements header");
         for (long b = 0; b < blocks; ++b) {
           int dim = 0, ent = 0, type = 0;
           long count = 0;
           lines.parse(lines.mustNext("element block"), "element block header", dim, ent, type, count);
+          if (count < 0) lines.fail("negative element count in an element block");
           if (type == 11) lines.fail("quadratic (10-node) tetrahedra are not supported: mesh with order 1");
           for (long k = 0; k < count; ++k) {
             const std::string l = lines.mustNext("element");
@@ -208,9 +240,10 @@ class MshLines {
   } catch (const InvalidInput& e) {
     // Name the file line of the offending element when the message names one.
     const std::string what = e.what();
-    const auto pos = what.find("element ");
-    if (pos != std::string::npos) {
-      const int el = std::stoi(what.substr(pos + 8));
+    // The item is "element <index> (nodes …)"; other messages name nodes.
+    if (e.item().rfind("element ", 0) == 0) {
+      int el = -1;
+      (void)std::from_chars(e.item().data() + 8, e.item().data() + e.item().size(), el);
       if (el >= 0 && el < static_cast<int>(tet_lines.size())) {
         throw InvalidInput(name + ":" + std::to_string(tet_lines[static_cast<std::size_t>(el)]), what);
       }

@@ -75,7 +75,10 @@ struct TetMesh {
         for (int b = a + 1; b < 4; ++b) edge = std::max(edge, (nodes[t[a]] - nodes[t[b]]).norm());
       }
       const double v = volume(e);
-      if (!(std::abs(v) > 1e-10 * edge * edge * edge)) throw InvalidInput(name(e), "zero volume (degenerate element)");
+      const double edge3 = edge * edge * edge;
+      if (!std::isfinite(v) || !std::isfinite(edge3))
+        throw InvalidInput(name(e), "coordinates too large: its volume overflows a double");
+      if (!(std::abs(v) > 1e-10 * edge3)) throw InvalidInput(name(e), "zero volume (degenerate element)");
       if (v < 0.0) throw InvalidInput(name(e), "inverted (negative volume " + std::to_string(v) + " m^3)");
     }
     for (int i = 0; i < n; ++i) {
@@ -92,6 +95,9 @@ struct TetMesh {
            std::to_string(t[2]) + " " + std::to_string(t[3]) + ")";
   }
 
+  // Coincident nodes: sorted by their projection on a direction no grid is aligned with (powers of
+  // the plastic number), then compared within the tolerance window of that projection. O(n log n)
+  // for real meshes, also for slabs whose nodes share a coordinate.
   void checkDuplicateNodes() const {
     Eigen::Vector3d lo = nodes[0], hi = nodes[0];
     for (const auto& x : nodes) {
@@ -99,13 +105,15 @@ struct TetMesh {
       hi = hi.cwiseMax(x);
     }
     const double tol = 1e-12 * std::max((hi - lo).norm(), 1e-300);
-    std::vector<int> order(nodes.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return nodes[a].x() < nodes[b].x(); });
+    const Eigen::Vector3d d = Eigen::Vector3d(1.0, 0.7548776662466927, 0.5698402909980532).normalized();
+    std::vector<std::pair<double, int>> order(nodes.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = {d.dot(nodes[i] - lo), static_cast<int>(i)};
+    std::sort(order.begin(), order.end());
     for (std::size_t i = 0; i < order.size(); ++i) {
-      for (std::size_t j = i + 1; j < order.size() && nodes[order[j]].x() - nodes[order[i]].x() <= tol; ++j) {
-        if ((nodes[order[j]] - nodes[order[i]]).norm() <= tol) {
-          const int a = std::min(order[i], order[j]), b = std::max(order[i], order[j]);
+      for (std::size_t j = i + 1; j < order.size() && order[j].first - order[i].first <= tol; ++j) {
+        const int p = order[i].second, q = order[j].second;
+        if ((nodes[static_cast<std::size_t>(p)] - nodes[static_cast<std::size_t>(q)]).norm() <= tol) {
+          const int a = std::min(p, q), b = std::max(p, q);
           throw InvalidInput("node " + std::to_string(b), "duplicates node " + std::to_string(a) + " (same position)");
         }
       }

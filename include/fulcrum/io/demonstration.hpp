@@ -16,6 +16,7 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -152,6 +153,7 @@ inline constexpr std::string_view kDemonstrationCsvMagic = "# fulcrum demonstrat
   }
   const bool with_force = columns == 13;
   Demonstration demo;
+  std::unordered_map<std::string, std::size_t> arm_index;
   double v[12];
   while (detail::nextLine(in, line, number)) {
     if (line.find_first_not_of(" \t") == std::string::npos || line.front() == '#') continue;
@@ -160,24 +162,24 @@ inline constexpr std::string_view kDemonstrationCsvMagic = "# fulcrum demonstrat
                                                           " fields, found " + std::to_string(f.size()));
     }
     if (f[0].empty()) throw InvalidInput(detail::where(name, number), "empty arm name");
+    if (f[0].front() == '#')
+      throw InvalidInput(detail::where(name, number), "an arm name must not start with '#' (a comment)");
     for (std::size_t c = 1; c < columns; ++c) {
       if (!detail::parseDouble(f[c], v[c - 1])) {
         throw InvalidInput(
             detail::where(name, number),
-            "field '" + std::string(kColumns[c]) + "' is not a finite number: '" + std::string(f[c]) + "'");
+            "field '" + std::string(kColumns[c]) + "' is not a finite number: '" + core::excerpt(f[c]) + "'");
       }
     }
-    ArmTrack* arm = nullptr;
-    for (ArmTrack& a : demo.arms) {
-      if (a.name == f[0]) arm = &a;
-    }
-    if (arm == nullptr) {
+    // Arms by name in a hash map: linear time in the rows, however many arms.
+    const auto found = arm_index.try_emplace(std::string(f[0]), demo.arms.size());
+    if (found.second) {
       demo.arms.push_back({});
-      arm = &demo.arms.back();
-      arm->name = std::string(f[0]);
+      demo.arms.back().name = found.first->first;
     }
+    ArmTrack* arm = &demo.arms[found.first->second];
     if (!arm->time.empty() && !(v[0] > arm->time.back())) {
-      throw InvalidInput(detail::where(name, number), "time of arm '" + arm->name + "' does not increase");
+      throw InvalidInput(detail::where(name, number), "time of arm '" + core::excerpt(arm->name) + "' does not increase");
     }
     Eigen::Quaterniond q(v[4], v[5], v[6], v[7]);
     if (std::abs(q.norm() - 1.0) > 0.01)
@@ -199,10 +201,17 @@ inline constexpr std::string_view kDemonstrationCsvMagic = "# fulcrum demonstrat
 /// when every arm has them.
 /// @param out the stream
 /// @param demo the demonstration (columns of equal length per arm)
-/// @throws InvalidInput for an arm whose columns differ in length
+/// @throws InvalidInput for an arm whose columns differ in length, or whose name would not read
+///         back (empty; starting with '#'; containing ',', a line break, or a leading or trailing
+///         space or tab); nothing is written then
 inline void writeDemonstrationCsv(std::ostream& out, const Demonstration& demo) {
   bool with_force = !demo.arms.empty();
   for (const ArmTrack& a : demo.arms) {
+    const std::string& nm = a.name;
+    if (nm.empty() || nm.front() == '#' || nm.find_first_of(",\n\r") != std::string::npos ||
+        nm.front() == ' ' || nm.front() == '\t' || nm.back() == ' ' || nm.back() == '\t')
+      throw InvalidInput("arm '" + core::excerpt(nm) + "'",
+                         "this name would not read back (empty, leading '#', ',', line break, or outer blanks)");
     const std::size_t n = a.time.size();
     if (a.position.size() != n || a.orientation.size() != n || a.jaw.size() != n ||
         (a.hasForce() && a.force.size() != n)) {
@@ -296,7 +305,7 @@ struct JigsawsKinematics {
         if (!detail::parseDouble(f[static_cast<std::size_t>(19 * b + c)], v[c])) {
           throw InvalidInput(detail::where(name, number),
                              "column " + std::to_string(19 * b + c + 1) + " is not a finite number: '" +
-                                 std::string(f[static_cast<std::size_t>(19 * b + c)]) + "'");
+                                 core::excerpt(f[static_cast<std::size_t>(19 * b + c)]) + "'");
         }
       }
       JigsawsManipulator& m = *blocks[b];
@@ -313,6 +322,11 @@ struct JigsawsKinematics {
   return k;
 }
 
+/// JIGSAWS' gesture vocabulary: G1 … G15.
+inline constexpr long kJigsawsGestureCount = 15;
+/// The largest frame number a transcription may name (a year at 30 Hz).
+inline constexpr long kJigsawsMaxFrame = 1'000'000'000;
+
 /// One labelled gesture of a JIGSAWS transcription: frames `start` … `end` (1-based, inclusive).
 struct JigsawsGesture {
   long start = 0;     ///< first frame (1-based)
@@ -324,8 +338,9 @@ struct JigsawsGesture {
 /// `start end G<k>`, gestures in increasing, non-overlapping order.
 /// @param in the stream
 /// @param name used in error messages
-/// @throws InvalidInput "name:line: …" for a line that is not `start end G<k>`, start > end, a
-///         start below 1, a gesture that overlaps or precedes the previous one, or an empty file
+/// @throws InvalidInput "name:line: …" for a line that is not `start end G<k>` (k in 1..15, no
+///         leading zero), start > end, a start below 1, an end past `kJigsawsMaxFrame`, a gesture
+///         that overlaps or precedes the previous one, or an empty file
 [[nodiscard]] inline std::vector<JigsawsGesture> readJigsawsTranscription(
     std::istream& in, const std::string& name = "transcription.txt") {
   std::vector<JigsawsGesture> out;
@@ -336,14 +351,17 @@ struct JigsawsGesture {
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
     JigsawsGesture g;
     long k = 0;
+    // Labels as JIGSAWS writes them: G1 … G15, no leading zero.
     if (detail::splitFields(line, ' ', f) != 3 || !detail::parseLong(f[0], g.start) ||
-        !detail::parseLong(f[1], g.end) || f[2].size() < 2 || f[2][0] != 'G' ||
-        !detail::parseLong(f[2].substr(1), k) || k < 1) {
-      throw InvalidInput(detail::where(name, number), "expected 'start end G<k>', found '" + line + "'");
+        !detail::parseLong(f[1], g.end) || f[2].size() < 2 || f[2][0] != 'G' || f[2][1] == '0' ||
+        !detail::parseLong(f[2].substr(1), k) || k < 1 || k > kJigsawsGestureCount) {
+      throw InvalidInput(detail::where(name, number),
+                         "expected 'start end G<k>' with k in 1..15, found '" + core::excerpt(line) + "'");
     }
     g.label = std::string(f[2]);
-    if (g.start < 1 || g.start > g.end)
-      throw InvalidInput(detail::where(name, number), "needs 1 ≤ start ≤ end");
+    if (g.start < 1 || g.start > g.end || g.end > kJigsawsMaxFrame)
+      throw InvalidInput(detail::where(name, number),
+                         "needs 1 <= start <= end <= " + std::to_string(kJigsawsMaxFrame));
     if (!out.empty() && g.start <= out.back().end)
       throw InvalidInput(detail::where(name, number), "overlaps or precedes the previous gesture");
     out.push_back(std::move(g));

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -15,6 +16,7 @@
 
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/twist.hpp"
+#include "fulcrum/io/json.hpp"
 #include "fulcrum/kinematics/arm.hpp"
 #include "fulcrum/kinematics/robots.hpp"
 
@@ -131,49 +133,22 @@ struct SystemConfig {
 
 namespace detail {
 
-inline std::string lineColumnOf(const std::string& text, std::size_t byte) {
-  std::size_t line = 1, col = 1;
-  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
-  }
-  return std::to_string(line) + ":" + std::to_string(col);
+inline Eigen::Vector3d vector3(const io::JsonDocument& doc, const io::Json& j, const std::string& path) {
+  if (!j.is_array() || j.size() != 3) doc.fail(j, path, "expected an array of 3 numbers");
+  return {doc.number(j[0], path + "[0]"), doc.number(j[1], path + "[1]"), doc.number(j[2], path + "[2]")};
 }
 
-inline const nlohmann::json& member(const nlohmann::json& j, const char* key, const std::string& path) {
-  if (!j.is_object()) throw InvalidInput(path, "expected an object");
-  const auto it = j.find(key);
-  if (it == j.end()) throw InvalidInput(path + "." + key, "missing");
-  return *it;
+inline double numberOr(const io::JsonDocument& doc, const io::Json& j, const char* key, double fallback,
+                       const std::string& path) {
+  const io::Json* v = io::JsonDocument::find(j, key);
+  return v == nullptr ? fallback : doc.number(*v, path + "." + key);
 }
 
-inline double number(const nlohmann::json& j, const std::string& path) {
-  if (!j.is_number()) throw InvalidInput(path, "expected a number");
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) throw InvalidInput(path, "not finite");
-  return v;
-}
-
-inline double numberOr(const nlohmann::json& j, const char* key, double fallback, const std::string& path) {
-  const auto it = j.find(key);
-  return it == j.end() ? fallback : number(*it, path + "." + key);
-}
-
-inline Eigen::Vector3d vector3(const nlohmann::json& j, const std::string& path) {
-  if (!j.is_array() || j.size() != 3) throw InvalidInput(path, "expected an array of 3 numbers");
-  return {number(j[0], path + "[0]"), number(j[1], path + "[1]"), number(j[2], path + "[2]")};
-}
-
-inline Isometry3<double> pose(const nlohmann::json& j, const std::string& path) {
+inline Isometry3<double> pose(const io::JsonDocument& doc, const io::Json& j, const std::string& path) {
   Isometry3<double> T = Isometry3<double>::Identity();
-  T.translation() = vector3(member(j, "position", path), path + ".position");
-  const auto it = j.find("rpy_deg");
-  if (it != j.end()) {
-    const Eigen::Vector3d rpy = vector3(*it, path + ".rpy_deg") * (M_PI / 180.0);
+  T.translation() = vector3(doc, doc.at(j, "position", path), path + ".position");
+  if (const io::Json* rpy_deg = io::JsonDocument::find(j, "rpy_deg")) {
+    const Eigen::Vector3d rpy = vector3(doc, *rpy_deg, path + ".rpy_deg") * (M_PI / 180.0);
     T.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
                   Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
                   Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
@@ -197,51 +172,47 @@ inline nlohmann::json poseJson(const Isometry3<double>& T) {
 /// Reads a system configuration from JSON text (format in docs/kinematics.md).
 /// @param text the JSON document
 /// @param source a name for messages (the file name)
-/// @throws InvalidInput naming the source and line:column for syntax errors, the JSON path
-///         ("arms[2].trocar.fulcrum") for content errors; nothing is returned half-built
+/// @throws InvalidInput naming "source:line:column: path" ("arms[2].trocar.fulcrum"): JSON errors
+///         (`io::JsonDocument`: syntax, nesting, overflowing numbers, duplicate keys), missing or
+///         mistyped fields, geometry the `Arm` refuses, not exactly one endoscope arm; nothing is
+///         returned half-built and no other exception escapes
 inline SystemConfig parseSystemConfig(const std::string& text, const std::string& source = "<string>") {
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InvalidInput(source + ":" + detail::lineColumnOf(text, e.byte == 0 ? 0 : e.byte - 1),
-                       std::string("JSON syntax error: ") + e.what());
+  const io::JsonDocument doc(text, source);
+  const io::Json& root = doc.root();
+  if (!root.is_object()) doc.fail(root, "", "expected a JSON object");
+  const io::Json* fmt = io::JsonDocument::find(root, "format");
+  if (fmt == nullptr || !fmt->is_string() || fmt->get<std::string>() != "fulcrum-system") {
+    doc.fail(fmt != nullptr ? *fmt : root, "format", "expected \"fulcrum-system\"");
   }
-  const std::string root = source;
-  if (!doc.is_object()) throw InvalidInput(root, "expected a JSON object");
-  const auto fmt = doc.find("format");
-  if (fmt == doc.end() || !fmt->is_string() || fmt->get<std::string>() != "fulcrum-system") {
-    throw InvalidInput(root + ": format", "expected \"fulcrum-system\"");
+  const io::Json* ver = io::JsonDocument::find(root, "version");
+  if (ver == nullptr || !ver->is_number_integer() || ver->get<std::int64_t>() != 1) {
+    doc.fail(ver != nullptr ? *ver : root, "version", "expected 1");
   }
-  const auto ver = doc.find("version");
-  if (ver == doc.end() || !ver->is_number_integer() || ver->get<int>() != 1) {
-    throw InvalidInput(root + ": version", "expected 1");
-  }
-  const nlohmann::json& arms = detail::member(doc, "arms", root + ":");
-  if (!arms.is_array() || arms.empty()) throw InvalidInput(root + ": arms", "expected a non-empty array");
+  const io::Json& arms = doc.at(root, "arms", "");
+  if (!arms.is_array() || arms.empty()) doc.fail(arms, "arms", "expected a non-empty array");
   SystemConfig config;
   for (std::size_t i = 0; i < arms.size(); ++i) {
-    const std::string path = root + ": arms[" + std::to_string(i) + "]";
-    const nlohmann::json& a = arms[i];
+    const std::string path = "arms[" + std::to_string(i) + "]";
+    const io::Json& a = arms[i];
+    if (!a.is_object()) doc.fail(a, path, "expected an object");
     ArmConfig arm;
-    const nlohmann::json& name = detail::member(a, "name", path);
-    if (!name.is_string() || name.get<std::string>().empty()) throw InvalidInput(path + ".name", "expected a name");
+    const io::Json& name = doc.at(a, "name", path);
+    if (!name.is_string() || name.get<std::string>().empty()) doc.fail(name, path + ".name", "expected a name");
     arm.name = name.get<std::string>();
     for (const ArmConfig& other : config.arms) {
-      if (other.name == arm.name) throw InvalidInput(path + ".name", "duplicate arm name '" + arm.name + "'");
+      if (other.name == arm.name) doc.fail(name, path + ".name", "duplicate arm name '" + io::excerpt(arm.name) + "'");
     }
-    if (a.contains("robot")) {
-      if (!a["robot"].is_string()) throw InvalidInput(path + ".robot", "expected a string");
-      arm.robot = a["robot"].get<std::string>();
-    }
+    const io::Json* robot = io::JsonDocument::find(a, "robot");
+    if (robot != nullptr) arm.robot = doc.string(*robot, path + ".robot");
     OpwParameters<double> p;
     JointLimits<double, 6> l;
     try {
       robotByName(arm.robot, p, l);
-    } catch (const InvalidInput& e) {
-      throw InvalidInput(path + ".robot", e.what());
+    } catch (const InvalidInput&) {
+      doc.fail(*robot, path + ".robot",
+               "unknown robot '" + io::excerpt(arm.robot) + "' (known: rv6sl, rv6s, irb2400, kr6r700, tx40, r2000ib)");
     }
-    const nlohmann::json& tool = detail::member(a, "tool", path);
+    const io::Json& tool = doc.at(a, "tool", path);
     if (tool == "instrument") {
       arm.tool = ToolKind::kInstrument;
     } else if (tool == "endoscope") {
@@ -250,32 +221,37 @@ inline SystemConfig parseSystemConfig(const std::string& text, const std::string
       arm.instrument.yaw_to_tip = 0.0;
       arm.instrument.limits = JointLimits<double, 4>::fromDegrees({-260, 0, 0, 0}, {260, 0, 0, 0});
     } else {
-      throw InvalidInput(path + ".tool", "expected \"instrument\" or \"endoscope\"");
+      doc.fail(tool, path + ".tool", "expected \"instrument\" or \"endoscope\"");
     }
-    arm.T_world_base = detail::pose(detail::member(a, "base", path), path + ".base");
-    if (a.contains("mount")) arm.T_flange_mount = detail::pose(a["mount"], path + ".mount");
-    if (a.contains("instrument")) {
-      const nlohmann::json& ins = a["instrument"];
+    arm.T_world_base = detail::pose(doc, doc.at(a, "base", path), path + ".base");
+    if (const io::Json* mount = io::JsonDocument::find(a, "mount")) {
+      arm.T_flange_mount = detail::pose(doc, *mount, path + ".mount");
+    }
+    if (const io::Json* ins = io::JsonDocument::find(a, "instrument")) {
       const std::string ip = path + ".instrument";
-      if (!ins.is_object()) throw InvalidInput(ip, "expected an object");
-      arm.instrument.shaft_length = detail::numberOr(ins, "shaft_length", arm.instrument.shaft_length, ip);
-      arm.instrument.pitch_to_yaw = detail::numberOr(ins, "pitch_to_yaw", arm.instrument.pitch_to_yaw, ip);
-      arm.instrument.yaw_to_tip = detail::numberOr(ins, "yaw_to_tip", arm.instrument.yaw_to_tip, ip);
+      if (!ins->is_object()) doc.fail(*ins, ip, "expected an object");
+      arm.instrument.shaft_length = detail::numberOr(doc, *ins, "shaft_length", arm.instrument.shaft_length, ip);
+      arm.instrument.pitch_to_yaw = detail::numberOr(doc, *ins, "pitch_to_yaw", arm.instrument.pitch_to_yaw, ip);
+      arm.instrument.yaw_to_tip = detail::numberOr(doc, *ins, "yaw_to_tip", arm.instrument.yaw_to_tip, ip);
     }
-    const nlohmann::json& tr = detail::member(a, "trocar", path);
+    const io::Json& tr = doc.at(a, "trocar", path);
     const std::string tp = path + ".trocar";
-    arm.trocar.p_world_fulcrum = detail::vector3(detail::member(tr, "fulcrum", tp), tp + ".fulcrum");
-    arm.trocar.min_depth = detail::numberOr(tr, "min_depth", arm.trocar.min_depth, tp);
-    arm.trocar.min_outside = detail::numberOr(tr, "min_outside", arm.trocar.min_outside, tp);
+    arm.trocar.p_world_fulcrum = detail::vector3(doc, doc.at(tr, "fulcrum", tp), tp + ".fulcrum");
+    arm.trocar.min_depth = detail::numberOr(doc, tr, "min_depth", arm.trocar.min_depth, tp);
+    arm.trocar.min_outside = detail::numberOr(doc, tr, "min_outside", arm.trocar.min_outside, tp);
     // Construct once so that geometry errors surface here, named after the arm.
     try {
       (void)Arm<double>(arm.T_world_base, p, l, arm.T_flange_mount, arm.instrument, arm.trocar);
     } catch (const InvalidInput& e) {
-      throw InvalidInput(path, e.what());
+      doc.fail(a, path, e.what());
     }
     config.arms.push_back(arm);
   }
-  (void)config.endoscopeIndex();
+  try {
+    (void)config.endoscopeIndex();
+  } catch (const InvalidInput& e) {
+    doc.fail(arms, "", e.what());
+  }
   return config;
 }
 

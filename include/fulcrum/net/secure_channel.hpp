@@ -134,6 +134,9 @@ struct OpenerCounters {
 class PacketOpener {
  public:
   static constexpr std::uint64_t kWindow = 1024;  ///< packets behind the newest that can still arrive
+  /// The largest payload `open` accepts [bytes]: it decrypts into a buffer of this size, so the
+  /// caller's payload is written only for an authentic, new packet.
+  static constexpr std::size_t kMaxPayload = 1024;
 
   /// @param key this direction's key
   /// @param direction the direction expected in the header
@@ -151,7 +154,8 @@ class PacketOpener {
   /// @param[out] kind the payload kind from the header
   /// @param[out] sequence the packet's sequence number
   /// @return `kMalformed`, `kAuthenticationFailed`, `kReplayed` (duplicate or older than the window),
-  ///         `kCapacityExceeded` (payload buffer too small); outputs untouched unless `kOk`
+  ///         `kCapacityExceeded` (payload buffer too small, or larger than `kMaxPayload`); outputs
+  ///         (payload included) untouched unless `kOk`
   core::Status open(const std::uint8_t* packet, std::size_t size, std::uint8_t* payload, std::size_t capacity,
                     std::size_t& written, std::uint8_t& kind, std::uint64_t& sequence) noexcept {
     if (size < PacketLayout::sealedSize(0) || packet[0] != PacketLayout::kMagic ||
@@ -160,7 +164,7 @@ class PacketOpener {
       return core::Status::kMalformed;
     }
     const std::size_t plain = size - PacketLayout::kHeader - PacketLayout::kTag;
-    if (plain > capacity) {
+    if (plain > capacity || plain > kMaxPayload) {
       ++counters_.malformed;
       return core::Status::kCapacityExceeded;
     }
@@ -173,16 +177,19 @@ class PacketOpener {
     }
     const auto nonce = PacketSealer::makeNonce(direction_, seq);
     unsigned long long mlen = 0;
-    if (crypto_aead_chacha20poly1305_ietf_decrypt(payload, &mlen, nullptr, packet + PacketLayout::kHeader,
+    if (crypto_aead_chacha20poly1305_ietf_decrypt(scratch_.data(), &mlen, nullptr, packet + PacketLayout::kHeader,
                                                   size - PacketLayout::kHeader, packet, PacketLayout::kHeader,
                                                   nonce.data(), key_.data()) != 0) {
       ++counters_.rejected_auth;
       return core::Status::kAuthenticationFailed;
     }
     if (!markSeen(seq)) {
+      sodium_memzero(scratch_.data(), static_cast<std::size_t>(mlen));
       ++counters_.replayed;
       return core::Status::kReplayed;
     }
+    std::memcpy(payload, scratch_.data(), static_cast<std::size_t>(mlen));
+    sodium_memzero(scratch_.data(), static_cast<std::size_t>(mlen));
     ++counters_.accepted;
     written = static_cast<std::size_t>(mlen);
     kind = packet[3];
@@ -223,6 +230,7 @@ class PacketOpener {
   Direction direction_;
   std::uint64_t newest_ = 0;
   std::array<std::uint64_t, kWindow / 64> seen_{};
+  std::array<std::uint8_t, kMaxPayload> scratch_{};  // plaintext until the packet is accepted
   OpenerCounters counters_;
 };
 

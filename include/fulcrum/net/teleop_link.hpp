@@ -179,9 +179,13 @@ class LinkEndpoint {
   /// @param size their number
   /// @param now this end's clock [s]
   /// @param[out] m the message; untouched unless `kOk`
-  /// @return the opener's rejections, `kMalformed` (wrong kind or size, bad content), `kNonFiniteInput`,
+  /// @return the opener's rejections, `kMalformed` (wrong kind or size, bad content), `kNonFiniteInput`
+  ///         (non-finite content, or a non-finite `now`: then nothing is opened or counted),
   ///         `kStale` (older than max_age), `kInvalidArgument` (from the future)
   core::Status receive(const std::uint8_t* packet, std::size_t size, double now, In& m) noexcept {
+    // A clock that is not finite makes both freshness comparisons false: refused before the
+    // packet is opened, so its sequence number is not spent either.
+    if (!std::isfinite(now)) return core::Status::kNonFiniteInput;
     if (size != kReceiveSize) {
       ++counters_.wrong_size;  // not opened: the length alone says it is not ours
       return core::Status::kMalformed;

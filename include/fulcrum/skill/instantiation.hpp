@@ -23,6 +23,7 @@
 
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/status.hpp"
+#include "fulcrum/io/json.hpp"
 #include "fulcrum/skill/flow_field.hpp"
 #include "fulcrum/skill/knowledge_base.hpp"
 #include "fulcrum/task/planner.hpp"
@@ -44,6 +45,9 @@ struct InstantiationOptions {
   FeasibilityCheck feasibility;  ///< optional per-sample check
   double jaw_open = 0.8;         ///< jaw angle while the gripper is open [rad]
   double jaw_closed = 0.1;       ///< … closed [rad]
+  /// The most samples per arm `instantiate` produces; a longer schedule (makespan × rate) is
+  /// refused before anything is allocated (10⁷: 2.8 h at 1 kHz).
+  std::size_t max_samples = 10'000'000;
 };
 
 /// One arm's sampled trajectory.
@@ -114,7 +118,8 @@ inline std::vector<Eigen::Vector3d> aroundObstacles(const Primitive& p, const En
 /// @param env the new environment (must contain the anchor)
 /// @param options flow field, feasibility check, jaw angles
 /// @throws InvalidInput for a missing anchor or primitive, a tasklet whose executor needs longer than
-///         the task allows, an inconsistent schedule, or primitives the executors refuse
+///         the task allows, an inconsistent schedule, a schedule longer than `options.max_samples`
+///         samples, or primitives the executors refuse
 [[nodiscard]] inline Instantiation instantiate(const KnowledgeBase& kb, const Environment& env,
                                                const InstantiationOptions& options = {}) {
   const auto a = env.objects.find(kb.anchor);
@@ -226,9 +231,17 @@ inline std::vector<Eigen::Vector3d> aroundObstacles(const Primitive& p, const En
       }
     }
   }
-  // Sampling.
+  // Sampling, bounded before anything is allocated (a knowledge base's rate and durations come
+  // from a file).
+  const double samples = std::ceil(res.schedule.makespan * res.rate - 1e-9) + 1.0;
+  if (!(res.rate > 0.0) || !(samples <= static_cast<double>(options.max_samples))) {
+    char b[160];
+    std::snprintf(b, sizeof b, "makespan %.6g s at %.6g Hz needs more than the %zu samples allowed (max_samples)",
+                  res.schedule.makespan, res.rate, options.max_samples);
+    throw InvalidInput("task '" + io::excerpt(task.name) + "'", b);
+  }
   const double dt = 1.0 / res.rate;
-  const auto count = static_cast<std::size_t>(std::ceil(res.schedule.makespan * res.rate - 1e-9)) + 1;
+  const auto count = static_cast<std::size_t>(samples);
   res.time.resize(count);
   for (std::size_t k = 0; k < count; ++k) res.time[k] = static_cast<double>(k) * dt;
   const task::ExecutionOrder eo = task::executionOrder(res.task, res.schedule);

@@ -10,11 +10,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <sstream>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
@@ -23,6 +25,7 @@
 
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/io/demonstration.hpp"
+#include "fulcrum/io/json.hpp"
 #include "fulcrum/skill/extraction.hpp"
 #include "fulcrum/skill/segmenter.hpp"
 #include "fulcrum/task/task.hpp"
@@ -30,6 +33,11 @@
 #include "fulcrum/trajectory/linear_motion.hpp"
 
 namespace fulcrum::skill {
+
+/// The highest sampling rate a knowledge base may ask for [Hz].
+inline constexpr double kMaxRate = 1e5;
+/// The longest duration (primitive, hold, blend) a knowledge base may hold [s].
+inline constexpr double kMaxDuration = 1e5;
 
 /// An environment: named object poses (world ← object) and spherical obstacles.
 struct Environment {
@@ -140,50 +148,45 @@ inline nlohmann::json pose(const Eigen::Isometry3d& T) {
   return {{"R", mat(T.linear())}, {"p", vec(T.translation())}};
 }
 
-/// Reads KB fields with errors that name the file and the field's path.
+/// Reads KB fields with errors that name the file, the position and the field's path.
 class KbReader {
  public:
-  explicit KbReader(std::string source) : source_(std::move(source)) {}
-  [[noreturn]] void fail(const std::string& path, const std::string& why) const {
-    throw InvalidInput(source_ + ": " + path, why);
+  explicit KbReader(const io::JsonDocument& doc) : doc_(doc) {}
+  [[noreturn]] void fail(const io::Json& at, const std::string& path, const std::string& why) const {
+    doc_.fail(at, path, why);
   }
-  const nlohmann::json& at(const nlohmann::json& j, const char* key, const std::string& path) const {
-    if (!j.is_object() || !j.contains(key)) fail(path + "." + key, "missing");
-    return j.at(key);
+  const io::Json& at(const io::Json& j, const char* key, const std::string& path) const {
+    return doc_.at(j, key, path);
   }
-  double number(const nlohmann::json& j, const std::string& path) const {
-    if (!j.is_number()) fail(path, "expected a number");
-    const double v = j.get<double>();
-    if (!std::isfinite(v)) fail(path, "not finite");
-    return v;
+  double number(const io::Json& j, const std::string& path) const { return doc_.number(j, path); }
+  double number(const io::Json& j, const std::string& path, double lo, double hi) const {
+    return doc_.number(j, path, lo, hi);
   }
-  std::string string(const nlohmann::json& j, const std::string& path) const {
-    if (!j.is_string()) fail(path, "expected a string");
-    return j.get<std::string>();
-  }
-  Eigen::Vector3d vec(const nlohmann::json& j, const std::string& path) const {
-    if (!j.is_array() || j.size() != 3) fail(path, "expected 3 numbers");
+  std::string string(const io::Json& j, const std::string& path) const { return doc_.string(j, path); }
+  Eigen::Vector3d vec(const io::Json& j, const std::string& path) const {
+    if (!j.is_array() || j.size() != 3) fail(j, path, "expected 3 numbers");
     return {number(j[0], path + "[0]"), number(j[1], path + "[1]"), number(j[2], path + "[2]")};
   }
-  Eigen::Matrix3d mat(const nlohmann::json& j, const std::string& path) const {
-    if (!j.is_array() || j.size() != 9) fail(path, "expected 9 numbers (row by row)");
+  Eigen::Matrix3d mat(const io::Json& j, const std::string& path) const {
+    if (!j.is_array() || j.size() != 9) fail(j, path, "expected 9 numbers (row by row)");
     Eigen::Matrix3d m;
     for (int k = 0; k < 9; ++k)
       m(k / 3, k % 3) = number(j[static_cast<std::size_t>(k)], path + "[" + std::to_string(k) + "]");
     return m;
   }
-  Eigen::Isometry3d pose(const nlohmann::json& j, const std::string& path) const {
+  Eigen::Isometry3d pose(const io::Json& j, const std::string& path) const {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = mat(at(j, "R", path), path + ".R");
+    const io::Json& R = at(j, "R", path);
+    T.linear() = mat(R, path + ".R");
     T.translation() = vec(at(j, "p", path), path + ".p");
     if (!((T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-6) ||
         !(T.linear().determinant() > 0.0))
-      fail(path + ".R", "is not a rotation");
+      fail(R, path + ".R", "is not a rotation");
     return T;
   }
 
  private:
-  std::string source_;
+  const io::JsonDocument& doc_;
 };
 
 }  // namespace detail
@@ -249,97 +252,112 @@ class KbReader {
 /// Reads a knowledge base from JSON text.
 /// @param text the file's content
 /// @param source the file name, for messages
-/// @throws InvalidInput naming the file and the field: malformed JSON, another format or version,
-///         missing or mistyped fields, non-finite numbers, non-rotations, an invalid task, primitives
-///         that name no tasklet of the task or are missing for one
+/// Time and memory are linear in the text; no exception but `InvalidInput` escapes.
+/// @throws InvalidInput naming "file:line:column: field.path": malformed JSON (`io::JsonDocument`:
+///         syntax, nesting, overflowing numbers, duplicate keys), another format or version, missing
+///         or mistyped fields, non-finite numbers, values out of range (limits > 0, only the jerks
+///         may be "inf"; force_factor in [1e-3, 1e3]; min_force_threshold in [0, 1e4] N; rate in
+///         [1, `kMaxRate`] Hz; blend, hold in [0, `kMaxDuration`] s; primitive durations in
+///         (0, `kMaxDuration`] s; fit_rms in [0, 1e3]), non-rotations, plane axes that are not
+///         orthonormal, an invalid task (`task::parseTask`), primitives that name no tasklet of the
+///         task or are missing for one
 [[nodiscard]] inline KnowledgeBase parseKnowledgeBase(const std::string& text,
                                                       const std::string& source = "<string>") {
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InvalidInput(source, std::string("malformed JSON: ") + e.what());
-  }
-  const detail::KbReader rd(source);
-  if (!doc.is_object() || !doc.contains("format") || doc["format"] != "fulcrum-knowledge")
-    rd.fail("format", "expected \"fulcrum-knowledge\"");
-  if (!doc.contains("version") || doc["version"] != 1)
-    rd.fail("version", "expected 1 (this reader's version)");
+  const io::JsonDocument document(text, source);
+  const io::Json& doc = document.root();
+  const detail::KbReader rd(document);
+  const io::Json* format = io::JsonDocument::find(doc, "format");
+  if (format == nullptr || *format != "fulcrum-knowledge")
+    rd.fail(format != nullptr ? *format : doc, "format", "expected \"fulcrum-knowledge\"");
+  const io::Json* version = io::JsonDocument::find(doc, "version");
+  if (version == nullptr || !version->is_number_integer() || version->get<std::int64_t>() != 1)
+    rd.fail(version != nullptr ? *version : doc, "version", "expected 1 (this reader's version)");
   KnowledgeBase kb;
-  const nlohmann::json& g = rd.at(doc, "general", "");
-  const nlohmann::json& l = rd.at(g, "limits", "general");
-  const auto lim = [&](const char* k) {
-    const nlohmann::json& j = rd.at(l, k, "general.limits");
-    if (j == "inf") return std::numeric_limits<double>::infinity();  // jerk: trapezoidal profiles
-    const double v = rd.number(j, std::string("general.limits.") + k);
-    if (!(v > 0.0)) rd.fail(std::string("general.limits.") + k, "must be > 0");
+  const io::Json& g = rd.at(doc, "general", "");
+  const io::Json& l = rd.at(g, "limits", "general");
+  // Velocity and acceleration bound every primitive's duration; jerk may be "inf" (trapezoidal).
+  const auto lim = [&](const char* k, bool may_be_inf) {
+    const io::Json& j = rd.at(l, k, "general.limits");
+    const std::string path = std::string("general.limits.") + k;
+    if (may_be_inf && j == "inf") return std::numeric_limits<double>::infinity();
+    if (!j.is_number())
+      rd.fail(j, path, may_be_inf ? "expected a number > 0 or \"inf\"" : "expected a finite number > 0 (only the jerks may be \"inf\")");
+    const double v = rd.number(j, path);
+    if (!(v > 0.0)) rd.fail(j, path, may_be_inf ? "must be > 0 or \"inf\"" : "must be > 0");
     return v;
   };
-  kb.general.limits = {lim("linear_velocity"),  lim("linear_acceleration"),  lim("linear_jerk"),
-                       lim("angular_velocity"), lim("angular_acceleration"), lim("angular_jerk")};
-  kb.general.force_factor = rd.number(rd.at(g, "force_factor", "general"), "general.force_factor");
+  kb.general.limits = {lim("linear_velocity", false),  lim("linear_acceleration", false),
+                       lim("linear_jerk", true),       lim("angular_velocity", false),
+                       lim("angular_acceleration", false), lim("angular_jerk", true)};
+  kb.general.force_factor =
+      rd.number(rd.at(g, "force_factor", "general"), "general.force_factor", 1e-3, 1e3);
   kb.general.min_force_threshold =
-      rd.number(rd.at(g, "min_force_threshold", "general"), "general.min_force_threshold");
-  kb.general.rate = rd.number(rd.at(g, "rate", "general"), "general.rate");
-  kb.general.blend = rd.number(rd.at(g, "blend", "general"), "general.blend");
-  kb.general.hold = rd.number(rd.at(g, "hold", "general"), "general.hold");
-  if (!(kb.general.hold >= 0.0)) rd.fail("general.hold", "must be >= 0");
-  if (!(kb.general.rate > 0.0)) rd.fail("general.rate", "must be > 0");
-  if (!(kb.general.blend >= 0.0)) rd.fail("general.blend", "must be >= 0");
-  try {
-    kb.task = task::parseTask(rd.at(doc, "task", "").dump(2), source + ": task");
-  } catch (const nlohmann::json::exception& e) {
-    rd.fail("task", e.what());
-  }
+      rd.number(rd.at(g, "min_force_threshold", "general"), "general.min_force_threshold", 0.0, 1e4);
+  kb.general.rate = rd.number(rd.at(g, "rate", "general"), "general.rate", 1.0, kMaxRate);
+  kb.general.blend = rd.number(rd.at(g, "blend", "general"), "general.blend", 0.0, kMaxDuration);
+  kb.general.hold = rd.number(rd.at(g, "hold", "general"), "general.hold", 0.0, kMaxDuration);
+  // The task in place (no re-serialisation): positions in messages are this file's.
+  kb.task = task::parseTask(document, rd.at(doc, "task", ""));
   kb.anchor = rd.string(rd.at(doc, "anchor", ""), "anchor");
-  const nlohmann::json& prims = rd.at(doc, "primitives", "");
-  if (!prims.is_array()) rd.fail("primitives", "expected an array");
+  const io::Json& prims = rd.at(doc, "primitives", "");
+  if (!prims.is_array()) rd.fail(prims, "primitives", "expected an array");
+  std::vector<int> primitives_of(kb.task.tasklets.size(), 0);
+  std::unordered_map<std::string, int> tasklet_index;  // linear time in the primitives
+  for (std::size_t i = 0; i < kb.task.tasklets.size(); ++i)
+    tasklet_index.emplace(kb.task.tasklets[i].name, static_cast<int>(i));
   for (std::size_t i = 0; i < prims.size(); ++i) {
-    const nlohmann::json& j = prims[i];
+    const io::Json& j = prims[i];
     const std::string path = "primitives[" + std::to_string(i) + "]";
     Primitive p;
-    p.tasklet = rd.string(rd.at(j, "tasklet", path), path + ".tasklet");
-    const int ti = kb.task.find(p.tasklet);
-    if (ti < 0) rd.fail(path + ".tasklet", "'" + p.tasklet + "' is no tasklet of the task");
+    const io::Json& jtasklet = rd.at(j, "tasklet", path);
+    p.tasklet = rd.string(jtasklet, path + ".tasklet");
+    const auto found = tasklet_index.find(p.tasklet);
+    const int ti = found == tasklet_index.end() ? -1 : found->second;
+    if (ti < 0) rd.fail(jtasklet, path + ".tasklet", "'" + io::excerpt(p.tasklet) + "' is no tasklet of the task");
+    ++primitives_of[static_cast<std::size_t>(ti)];
     const task::Tasklet& t = kb.task.tasklets[static_cast<std::size_t>(ti)];
     p.track = rd.string(rd.at(j, "track", path), path + ".track");
     const std::string kind = rd.string(rd.at(j, "kind", path), path + ".kind");
     if (kind != task::toString(t.kind) || p.track != t.track)
-      rd.fail(path, "kind or track differ from tasklet '" + t.name + "'");
+      rd.fail(j, path, "kind or track differ from tasklet '" + io::excerpt(t.name) + "'");
     p.kind = t.kind;
-    p.duration = rd.number(rd.at(j, "duration", path), path + ".duration");
-    const std::string grip = rd.string(rd.at(j, "gripper", path), path + ".gripper");
-    if (grip != "open" && grip != "closed") rd.fail(path + ".gripper", "expected \"open\" or \"closed\"");
+    p.duration = rd.number(rd.at(j, "duration", path), path + ".duration", 0.0, kMaxDuration);
+    if (!(p.duration > 0.0)) rd.fail(rd.at(j, "duration", path), path + ".duration", "must be > 0");
+    const io::Json& jgrip = rd.at(j, "gripper", path);
+    const std::string grip = rd.string(jgrip, path + ".gripper");
+    if (grip != "open" && grip != "closed") rd.fail(jgrip, path + ".gripper", "expected \"open\" or \"closed\"");
     p.gripper_closed = grip == "closed";
     p.start = rd.pose(rd.at(j, "start", path), path + ".start");
     p.end = rd.pose(rd.at(j, "end", path), path + ".end");
-    p.fit_rms = rd.number(rd.at(j, "fit_rms", path), path + ".fit_rms");
+    p.fit_rms = rd.number(rd.at(j, "fit_rms", path), path + ".fit_rms", 0.0, 1e3);
     if (p.kind == task::TaskletKind::kPlanar) {
-      const nlohmann::json& w = rd.at(j, "waypoints", path);
-      if (!w.is_array() || w.size() < 2) rd.fail(path + ".waypoints", "expected at least 2 points");
+      const io::Json& w = rd.at(j, "waypoints", path);
+      if (!w.is_array() || w.size() < 2) rd.fail(w, path + ".waypoints", "expected at least 2 points");
       for (std::size_t k = 0; k < w.size(); ++k)
         p.waypoints.push_back(rd.vec(w[k], path + ".waypoints[" + std::to_string(k) + "]"));
-      const nlohmann::json& pl = rd.at(j, "plane", path);
+      const io::Json& pl = rd.at(j, "plane", path);
       p.plane.origin = rd.vec(rd.at(pl, "origin", path + ".plane"), path + ".plane.origin");
       p.plane.x = rd.vec(rd.at(pl, "x", path + ".plane"), path + ".plane.x");
       p.plane.y = rd.vec(rd.at(pl, "y", path + ".plane"), path + ".plane.y");
+      if (!(std::abs(p.plane.x.norm() - 1.0) < 1e-6 && std::abs(p.plane.y.norm() - 1.0) < 1e-6 &&
+            std::abs(p.plane.x.dot(p.plane.y)) < 1e-6))
+        rd.fail(pl, path + ".plane", "x and y must be orthonormal");
     }
     if (p.kind == task::TaskletKind::kForceRestricted)
       p.max_force = rd.vec(rd.at(j, "max_force", path), path + ".max_force");
     if (p.kind == task::TaskletKind::kSynchronized) {
       p.reference = rd.string(rd.at(j, "reference", path), path + ".reference");
-      const nlohmann::json& m = rd.at(j, "map", path);
+      const io::Json& m = rd.at(j, "map", path);
       p.map.A = rd.mat(rd.at(m, "A", path + ".map"), path + ".map.A");
       p.map.t = rd.vec(rd.at(m, "t", path + ".map"), path + ".map.t");
     }
     kb.primitives.push_back(std::move(p));
   }
-  for (const task::Tasklet& t : kb.task.tasklets) {
-    const int count = static_cast<int>(std::count_if(
-        kb.primitives.begin(), kb.primitives.end(), [&](const Primitive& p) { return p.tasklet == t.name; }));
-    if (count != 1)
-      rd.fail("primitives",
-              "tasklet '" + t.name + "' has " + std::to_string(count) + " primitives (needs 1)");
+  for (std::size_t i = 0; i < kb.task.tasklets.size(); ++i) {
+    if (primitives_of[i] != 1)
+      rd.fail(prims, "primitives",
+              "tasklet '" + io::excerpt(kb.task.tasklets[i].name) + "' has " + std::to_string(primitives_of[i]) +
+                  " primitives (needs 1)");
   }
   return kb;
 }

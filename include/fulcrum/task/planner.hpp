@@ -4,8 +4,10 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -38,6 +40,16 @@ struct PlanResult {
   double makespan = 0;          ///< latest end [s]
   Conflict conflict;            ///< when inconsistent
   long long nodes = 0;          ///< branch-and-bound nodes visited
+  /// The search stopped at a `PlanOptions` budget: a consistent result is the best schedule found
+  /// (valid, not proven of minimum makespan); an inconsistent one means no schedule was found
+  /// within the budget (the conflict, if any, may not be minimal).
+  bool budget_exhausted = false;
+};
+
+/// Budgets of the branch and bound (its worst case is exponential in the exclusions).
+struct PlanOptions {
+  long long max_nodes = 2'000'000;  ///< nodes over all searches of one call
+  double max_seconds = 2.0;         ///< wall time of one call [s]
 };
 
 namespace detail {
@@ -78,14 +90,57 @@ inline double earliestMakespan(const TemporalNetwork& net, int tasklets) {
   return m;
 }
 
+/// The nodes and time left to one `plan` call, shared by all its searches.
+class Budget {
+ public:
+  explicit Budget(const PlanOptions& o)
+      : nodes_left_(o.max_nodes),
+        deadline_(std::chrono::steady_clock::now() +
+                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                      std::chrono::duration<double>(std::isfinite(o.max_seconds) ? std::max(o.max_seconds, 0.0) : 1e9))) {}
+  /// Spends one node; false once the budget is gone.
+  bool spend() {
+    if (exhausted_) return false;
+    if (--nodes_left_ < 0 || ((nodes_left_ & 1023) == 0 && std::chrono::steady_clock::now() > deadline_))
+      exhausted_ = true;
+    return !exhausted_;
+  }
+  [[nodiscard]] bool exhausted() const { return exhausted_; }
+
+ private:
+  long long nodes_left_;
+  std::chrono::steady_clock::time_point deadline_;
+  bool exhausted_ = false;
+};
+
 class Search {
  public:
-  Search(const Task& task, const std::vector<Relation>& rels, const std::vector<bool>& use, bool first_feasible)
-      : task_(task), rels_(rels), first_(first_feasible), n_(static_cast<int>(task.tasklets.size())) {
+  Search(const Task& task, const std::vector<Relation>& rels, const std::vector<bool>& use, bool first_feasible,
+         Budget& budget)
+      : task_(task), rels_(rels), first_(first_feasible), n_(static_cast<int>(task.tasklets.size())), budget_(budget) {
     base_ = baseNetwork(task, rels, use);
     for (std::size_t k = 0; k < rels.size(); ++k) {
       if (use[k] && rels[k].type == RelationType::kExcludes) disjunctions_.push_back(static_cast<int>(k));
     }
+    // Tracks whose tasklets never overlap (no `=` inside the track): their tasklets run one after
+    // another, which bounds the makespan by the earliest start plus the sum of minimum durations.
+    std::map<std::string, int> track_of;
+    for (const Tasklet& t : task.tasklets) track_of.emplace(t.track, static_cast<int>(track_of.size()));
+    std::vector<bool> serial(track_of.size(), true);
+    for (std::size_t k = 0; k < rels.size(); ++k) {
+      const Relation& r = rels[k];
+      const Tasklet& a = task.tasklets[static_cast<std::size_t>(r.a)];
+      if (use[k] && r.type == RelationType::kSynchronous && a.track == task.tasklets[static_cast<std::size_t>(r.b)].track)
+        serial[static_cast<std::size_t>(track_of[a.track])] = false;
+    }
+    track_.reserve(task.tasklets.size());
+    track_duration_.assign(track_of.size(), 0.0);
+    for (const Tasklet& t : task.tasklets) {
+      const int k = track_of[t.track];
+      track_.push_back(serial[static_cast<std::size_t>(k)] ? k : -1);
+      if (serial[static_cast<std::size_t>(k)]) track_duration_[static_cast<std::size_t>(k)] += t.min_duration;
+    }
+    earliest_.resize(track_duration_.size());
   }
 
   bool run() {
@@ -100,10 +155,25 @@ class Search {
   const TemporalNetwork& base() const { return base_; }
 
  private:
+  // The makespan lower bound of a partial network: the earliest-time schedule's, and per serial
+  // track its earliest start plus its tasklets' minimum durations.
+  double lowerBound(const TemporalNetwork& net) {
+    double lb = earliestMakespan(net, n_);
+    std::fill(earliest_.begin(), earliest_.end(), std::numeric_limits<double>::infinity());
+    for (int i = 0; i < n_; ++i) {
+      const int k = track_[static_cast<std::size_t>(i)];
+      if (k >= 0) earliest_[static_cast<std::size_t>(k)] = std::min(earliest_[static_cast<std::size_t>(k)], -net.distance(startPoint(i), 0));
+    }
+    for (std::size_t k = 0; k < earliest_.size(); ++k)
+      if (std::isfinite(earliest_[k])) lb = std::max(lb, earliest_[k] + track_duration_[k]);
+    return lb;
+  }
+
   void recurse(const TemporalNetwork& net, std::size_t level) {
     ++nodes_;
     if (first_ && found_) return;
-    const double lb = earliestMakespan(net, n_);
+    if (!budget_.spend()) return;
+    const double lb = lowerBound(net);
     if (found_ && lb >= best_makespan_ - 1e-12) return;  // bound
     if (level == disjunctions_.size()) {
       found_ = true;
@@ -128,7 +198,7 @@ class Search {
       const bool ok = ab ? next.addIncremental(startPoint(r.b), endPoint(r.a), 0.0, label)
                          : next.addIncremental(startPoint(r.a), endPoint(r.b), 0.0, label);
       if (ok) recurse(next, level + 1);
-      if (first_ && found_) return;
+      if ((first_ && found_) || budget_.exhausted()) return;
     }
   }
 
@@ -136,6 +206,10 @@ class Search {
   const std::vector<Relation>& rels_;
   bool first_;
   int n_;
+  Budget& budget_;
+  std::vector<int> track_;             // per tasklet: its serial track, or -1
+  std::vector<double> track_duration_;  // per serial track: sum of minimum durations
+  std::vector<double> earliest_;        // scratch: per track, earliest start
   TemporalNetwork base_;
   TemporalNetwork best_net_;
   std::vector<int> disjunctions_;
@@ -158,13 +232,15 @@ inline void describeConflict(const Task& task, const std::vector<Relation>& rels
   for (int k : c.relations) c.described.push_back(task.describe(rels[static_cast<std::size_t>(k)]));
 }
 
-inline PlanResult planImpl(const Task& task, bool first_feasible) {
+inline PlanResult planImpl(const Task& task, bool first_feasible, const PlanOptions& options) {
   PlanResult res;
+  Budget budget(options);
   const std::vector<Relation> rels = task.allRelations();
   std::vector<bool> use(rels.size(), true);
-  Search search(task, rels, use, first_feasible);
+  Search search(task, rels, use, first_feasible, budget);
   res.consistent = search.run();
   res.nodes = search.nodes();
+  res.budget_exhausted = budget.exhausted();
   const int n = static_cast<int>(task.tasklets.size());
   if (res.consistent) {
     const TemporalNetwork& net = search.best();
@@ -203,11 +279,13 @@ inline PlanResult planImpl(const Task& task, bool first_feasible) {
     return res;
   }
   // Otherwise the exclusions cannot all hold: deletion-based minimisation of the relation set.
+  if (budget.exhausted()) return res;  // no schedule found in the budget; no conflict proven
   for (std::size_t k = 0; k < rels.size(); ++k) {
     use[k] = false;
-    Search s(task, rels, use, true);
-    if (s.run()) use[k] = true;  // needed for the conflict
+    Search s(task, rels, use, true, budget);
+    if (s.run() || budget.exhausted()) use[k] = true;  // needed for the conflict (or unknown)
   }
+  res.budget_exhausted = budget.exhausted();
   std::vector<int> labels;
   for (std::size_t k = 0; k < rels.size(); ++k) {
     if (use[k]) labels.push_back(static_cast<int>(k));
@@ -235,12 +313,20 @@ inline PlanResult planImpl(const Task& task, bool first_feasible) {
 /// from the same network bounded by the optimal makespan. An inconsistent task yields a minimal
 /// `Conflict`: the constraints of one negative cycle when `<`, `=` and the duration bounds already
 /// contradict each other, otherwise an irreducible set of relations found by deletion.
+/// Besides the earliest-time bound, a track whose tasklets cannot overlap is bounded by its earliest
+/// start plus their minimum durations, so many exclusions on one track cost little. The search
+/// stops at `options`' node and time budgets: then `budget_exhausted` is set and a consistent
+/// result holds the best schedule found.
 /// Setup-time code (allocates); tens of microseconds for the knot-tying task.
-[[nodiscard]] inline PlanResult plan(const Task& task) { return detail::planImpl(task, false); }
+[[nodiscard]] inline PlanResult plan(const Task& task, const PlanOptions& options = {}) {
+  return detail::planImpl(task, false, options);
+}
 
 /// The first consistent orientation found (no optimisation of the makespan): a quick feasibility
 /// answer with a valid schedule.
-[[nodiscard]] inline PlanResult planFirstFeasible(const Task& task) { return detail::planImpl(task, true); }
+[[nodiscard]] inline PlanResult planFirstFeasible(const Task& task, const PlanOptions& options = {}) {
+  return detail::planImpl(task, true, options);
+}
 
 /// A point where tasklets on several tracks must start together (from `=` relations).
 struct SyncPoint {

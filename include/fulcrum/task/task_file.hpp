@@ -4,48 +4,39 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
+#include <unordered_map>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
 #include "fulcrum/core/invalid_input.hpp"
+#include "fulcrum/io/json.hpp"
 #include "fulcrum/task/task.hpp"
 
 namespace fulcrum::task {
 
 namespace detail {
 
-// 1-based line of the n-th (0-based) occurrence of `needle` at or after `from`; the line of `from`
-// if not found. nlohmann's DOM keeps no source positions, so items are found again in the text.
-inline std::size_t lineOf(const std::string& text, const std::string& needle, std::size_t from = 0,
-                          std::size_t nth = 0) {
-  std::size_t pos = from;
-  for (std::size_t k = 0; k <= nth; ++k) {
-    const std::size_t p = text.find(needle, k == 0 ? pos : pos + 1);
-    if (p == std::string::npos) break;
-    pos = p;
-  }
-  return 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(std::min(pos, text.size())), '\n'));
-}
-
-inline Facts facts(const nlohmann::json& j, const std::string& where) {
+inline Facts facts(const io::JsonDocument& doc, const io::Json* j, const std::string& item) {
   Facts f;
-  if (j.is_null()) return f;
-  if (!j.is_object()) throw InvalidInput(where, "a condition must be an object of \"object.property\": value");
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    const nlohmann::json& v = it.value();
+  if (j == nullptr || j->is_null()) return f;
+  if (!j->is_object()) doc.fail(*j, item, "a condition must be an object of \"object.property\": value");
+  for (auto it = j->begin(); it != j->end(); ++it) {
+    const io::Json& v = it.value();
     if (v.is_boolean()) {
       f[it.key()] = v.get<bool>();
     } else if (v.is_number()) {
-      f[it.key()] = v.get<double>();
+      f[it.key()] = doc.number(v, item + " '" + io::excerpt(it.key()) + "'");
     } else if (v.is_string()) {
       f[it.key()] = v.get<std::string>();
     } else {
-      throw InvalidInput(where + " '" + it.key() + "'", "a value must be a boolean, a number or a string");
+      doc.fail(v, item + " '" + io::excerpt(it.key()) + "'", "a value must be a boolean, a number or a string");
     }
   }
   return f;
@@ -53,63 +44,54 @@ inline Facts facts(const nlohmann::json& j, const std::string& where) {
 
 inline nlohmann::json toJson(const Facts& f) {
   nlohmann::json j = nlohmann::json::object();
-  for (const auto& [k, v] : f) {
-    std::visit([&](const auto& x) { j[k] = x; }, v);
+  for (const auto& kv : f) {
+    const std::string& k = kv.first;
+    std::visit([&j, &k](const auto& x) { j[k] = x; }, kv.second);
   }
   return j;
 }
 
 }  // namespace detail
 
-/// Reads a task definition from JSON text. Format (docs/task.md):
-/// ```
-/// { "format": "fulcrum-task", "version": 1, "name": "...",
-///   "pre": {"needle.state": "pierced"}, "post": {"knot.state": "tied"},
-///   "tasklets": [ {"name": "pull", "kind": "2d", "track": "left", "duration": [2, 6],
-///                  "pre": {...}, "post": {...}, "reference": "..."} ],
-///   "relations": ["pull < wind", "wind = follow", "a != b"] }
-/// ```
-/// @param text the document
-/// @param source a name for messages (the file name)
-/// @throws InvalidInput whose message starts with "source:line:" and names the tasklet or relation
-///         (unknown tasklet, unknown relation, duplicate name, bad number, bad kind); nothing is
-///         returned half-built
-inline Task parseTask(const std::string& text, const std::string& source = "<string>") {
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    const std::size_t byte = e.byte == 0 ? 0 : e.byte - 1;
-    throw InvalidInput(source + ":" + std::to_string(detail::lineOf(text, "", byte)), std::string("JSON syntax error: ") + e.what());
+/// Reads a task definition from a value of a parsed JSON document (a task file's root, or the
+/// `"task"` member of a knowledge base).
+/// @param doc the document (for positions and messages)
+/// @param root the task's object
+/// @throws InvalidInput as `parseTask`
+inline Task parseTask(const io::JsonDocument& doc, const io::Json& root) {
+  const io::Json* format = io::JsonDocument::find(root, "format");
+  if (format == nullptr || !format->is_string() || format->get<std::string>() != "fulcrum-task") {
+    doc.fail(format != nullptr ? *format : root, "", "expected \"format\": \"fulcrum-task\"");
   }
-  auto at = [&](std::size_t line) { return source + ":" + std::to_string(line); };
-  if (!doc.is_object() || doc.value("format", std::string()) != "fulcrum-task") {
-    throw InvalidInput(at(1), "expected \"format\": \"fulcrum-task\"");
-  }
-  if (!doc.contains("version") || !doc["version"].is_number_integer() || doc["version"].get<int>() != 1) {
-    throw InvalidInput(at(detail::lineOf(text, "\"version\"")), "expected \"version\": 1");
+  const io::Json* version = io::JsonDocument::find(root, "version");
+  if (version == nullptr || !version->is_number_integer() || version->get<std::int64_t>() != 1) {
+    doc.fail(version != nullptr ? *version : root, "", "expected \"version\": 1");
   }
   Task task;
-  task.name = doc.value("name", std::string("task"));
-  task.pre = detail::facts(doc.value("pre", nlohmann::json()), at(detail::lineOf(text, "\"pre\"")) + ": task pre");
-  task.post = detail::facts(doc.value("post", nlohmann::json()), at(detail::lineOf(text, "\"post\"")) + ": task post");
-  const std::size_t tasklets_at = text.find("\"tasklets\"");
-  if (!doc.contains("tasklets") || !doc["tasklets"].is_array()) {
-    throw InvalidInput(at(1), "expected a \"tasklets\" array");
+  const io::Json* name = io::JsonDocument::find(root, "name");
+  task.name = name != nullptr ? doc.string(*name, "task name") : std::string("task");
+  task.pre = detail::facts(doc, io::JsonDocument::find(root, "pre"), "task pre");
+  task.post = detail::facts(doc, io::JsonDocument::find(root, "post"), "task post");
+  const io::Json* tasklets = io::JsonDocument::find(root, "tasklets");
+  if (tasklets == nullptr || !tasklets->is_array()) {
+    doc.fail(tasklets != nullptr ? *tasklets : root, "", "expected a \"tasklets\" array");
   }
-  for (const nlohmann::json& jt : doc["tasklets"]) {
-    if (!jt.is_object() || !jt.contains("name") || !jt["name"].is_string()) {
-      throw InvalidInput(at(detail::lineOf(text, "{", tasklets_at, task.tasklets.size())), "a tasklet needs a \"name\"");
+  std::unordered_map<std::string, int> index;  // name -> tasklet (linear time in the tasklets)
+  index.reserve(tasklets->size());
+  for (const io::Json& jt : *tasklets) {
+    const io::Json* jname = io::JsonDocument::find(jt, "name");
+    if (jname == nullptr || !jname->is_string()) {
+      doc.fail(jname != nullptr ? *jname : jt, "", "a tasklet needs a \"name\" string");
     }
     Tasklet t;
-    t.name = jt["name"].get<std::string>();
-    const std::string quoted = "\"" + t.name + "\"";
-    const std::size_t line = detail::lineOf(text, quoted, tasklets_at);
-    const std::string item = at(line) + ": tasklet '" + t.name + "'";
-    if (task.find(t.name) >= 0) {
-      throw InvalidInput(at(detail::lineOf(text, quoted, tasklets_at, 1)) + ": tasklet '" + t.name + "'", "duplicate tasklet name");
-    }
-    const std::string kind = jt.value("kind", std::string());
+    t.name = jname->get<std::string>();
+    const std::string item = doc.where(*jname) + ": tasklet '" + io::excerpt(t.name) + "'";
+    const auto fail = [&item](const std::string& why) { throw InvalidInput(item, why); };
+    if (t.name.empty()) fail("a tasklet name must not be empty");
+    if (!index.emplace(t.name, static_cast<int>(task.tasklets.size())).second) fail("duplicate tasklet name");
+    const io::Json* jkind = io::JsonDocument::find(jt, "kind");
+    if (jkind != nullptr && !jkind->is_string()) fail("\"kind\" must be a string (linear, 2d, force, sync)");
+    const std::string kind = jkind != nullptr ? jkind->get<std::string>() : std::string();
     if (kind == "linear") {
       t.kind = TaskletKind::kLinear;
     } else if (kind == "2d") {
@@ -119,38 +101,45 @@ inline Task parseTask(const std::string& text, const std::string& source = "<str
     } else if (kind == "sync") {
       t.kind = TaskletKind::kSynchronized;
     } else {
-      throw InvalidInput(item, "unknown kind '" + kind + "' (linear, 2d, force, sync)");
+      fail("unknown kind '" + io::excerpt(kind) + "' (linear, 2d, force, sync)");
     }
-    t.track = jt.value("track", std::string());
-    if (t.track.empty()) throw InvalidInput(item, "needs a \"track\"");
-    const nlohmann::json d = jt.value("duration", nlohmann::json());
-    if (!d.is_array() || d.size() != 2 || !d[0].is_number() ||
-        !(d[1].is_number() || (d[1].is_string() && d[1].get<std::string>() == "inf"))) {
-      throw InvalidInput(item, "\"duration\" must be [min, max] in seconds (max may be \"inf\")");
+    const io::Json* track = io::JsonDocument::find(jt, "track");
+    if (track == nullptr || !track->is_string() || track->get<std::string>().empty()) {
+      fail("needs a \"track\" string");
     }
-    t.min_duration = d[0].get<double>();
-    t.max_duration = d[1].is_number() ? d[1].get<double>() : std::numeric_limits<double>::infinity();
-    if (!(t.min_duration > 0) || !(t.max_duration >= t.min_duration)) {
-      throw InvalidInput(item, "bad duration: need 0 < min <= max");
+    t.track = track->get<std::string>();
+    const io::Json* d = io::JsonDocument::find(jt, "duration");
+    if (d == nullptr || !d->is_array() || d->size() != 2 || !(*d)[0].is_number() ||
+        !((*d)[1].is_number() || ((*d)[1].is_string() && (*d)[1].get<std::string>() == "inf"))) {
+      fail("\"duration\" must be [min, max] in seconds (max may be \"inf\")");
     }
-    t.pre = detail::facts(jt.value("pre", nlohmann::json()), item + " pre");
-    t.post = detail::facts(jt.value("post", nlohmann::json()), item + " post");
-    t.reference = jt.value("reference", std::string());
+    t.min_duration = (*d)[0].get<double>();
+    t.max_duration = (*d)[1].is_number() ? (*d)[1].get<double>() : std::numeric_limits<double>::infinity();
+    if (!(t.min_duration > 0) || !(t.max_duration >= t.min_duration) || !std::isfinite(t.min_duration)) {
+      fail("bad duration: need 0 < min <= max, min finite");
+    }
+    t.pre = detail::facts(doc, io::JsonDocument::find(jt, "pre"), item + " pre");
+    t.post = detail::facts(doc, io::JsonDocument::find(jt, "post"), item + " post");
+    if (const io::Json* ref = io::JsonDocument::find(jt, "reference")) {
+      if (!ref->is_string()) fail("\"reference\" must be a tasklet name");
+      t.reference = ref->get<std::string>();
+    }
     if (t.kind == TaskletKind::kSynchronized && t.reference.empty()) {
-      throw InvalidInput(item, "a sync tasklet needs a \"reference\"");
+      fail("a sync tasklet needs a \"reference\"");
     }
-    task.tasklets.push_back(t);
+    task.tasklets.push_back(std::move(t));
   }
-  const std::size_t relations_at = text.find("\"relations\"");
-  if (doc.contains("relations")) {
-    if (!doc["relations"].is_array()) throw InvalidInput(at(detail::lineOf(text, "\"relations\"")), "expected an array");
-    for (const nlohmann::json& jr : doc["relations"]) {
-      const std::string s = jr.is_string() ? jr.get<std::string>() : jr.dump();
-      const std::string item = at(detail::lineOf(text, s, relations_at)) + ": relation '" + s + "'";
+  if (const io::Json* relations = io::JsonDocument::find(root, "relations")) {
+    if (!relations->is_array()) doc.fail(*relations, "relations", "expected an array");
+    task.relations.reserve(relations->size());
+    for (const io::Json& jr : *relations) {
+      if (!jr.is_string()) doc.fail(jr, "relation", "expected \"<tasklet> <op> <tasklet>\" with op one of <, =, !=");
+      const std::string s = jr.get<std::string>();
+      const std::string item = doc.where(jr) + ": relation '" + io::excerpt(s) + "'";
       std::istringstream in(s);
       std::string a, op, b, rest;
       in >> a >> op >> b;
-      if (!jr.is_string() || a.empty() || b.empty() || (in >> rest)) {
+      if (a.empty() || b.empty() || (in >> rest)) {
         throw InvalidInput(item, "expected \"<tasklet> <op> <tasklet>\" with op one of <, =, !=");
       }
       RelationType type;
@@ -161,15 +150,37 @@ inline Task parseTask(const std::string& text, const std::string& source = "<str
       } else if (op == "!=" || op == "\u2260") {
         type = RelationType::kExcludes;
       } else {
-        throw InvalidInput(item, "unknown relation '" + op + "' (<, =, !=)");
+        throw InvalidInput(item, "unknown relation '" + io::excerpt(op) + "' (<, =, !=)");
       }
-      for (const std::string* n : {&a, &b}) {
-        if (task.find(*n) < 0) throw InvalidInput(item, "unknown tasklet '" + *n + "'");
-      }
-      task.relate(a, type, b);
+      const auto ia = index.find(a), ib = index.find(b);
+      if (ia == index.end()) throw InvalidInput(item, "unknown tasklet '" + io::excerpt(a) + "'");
+      if (ib == index.end()) throw InvalidInput(item, "unknown tasklet '" + io::excerpt(b) + "'");
+      task.relations.push_back({type, ia->second, ib->second, false});
     }
   }
   return task;
+}
+
+/// Reads a task definition from JSON text. Format (docs/task.md):
+/// ```
+/// { "format": "fulcrum-task", "version": 1, "name": "...",
+///   "pre": {"needle.state": "pierced"}, "post": {"knot.state": "tied"},
+///   "tasklets": [ {"name": "pull", "kind": "2d", "track": "left", "duration": [2, 6],
+///                  "pre": {...}, "post": {...}, "reference": "..."} ],
+///   "relations": ["pull < wind", "wind = follow", "a != b"] }
+/// ```
+/// Time and memory are linear in the text.
+/// @param text the document
+/// @param source a name for messages (the file name)
+/// @throws InvalidInput whose message starts with "source:line:column:" and names the tasklet or
+///         relation (unknown tasklet, unknown relation, duplicate name, bad number, bad kind, a
+///         field of the wrong type) or the JSON error (`io::JsonDocument`: syntax, nesting deeper
+///         than `io::kMaxJsonDepth`, a number that overflows, a duplicate key); names and relations
+///         from the file are quoted cut to `io::kMaxExcerpt` characters; nothing is returned
+///         half-built, and no other exception escapes
+inline Task parseTask(const std::string& text, const std::string& source = "<string>") {
+  const io::JsonDocument doc(text, source);
+  return parseTask(doc, doc.root());
 }
 
 /// Reads a task definition file. @throws InvalidInput (unreadable, or see `parseTask`)
