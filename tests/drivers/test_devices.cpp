@@ -149,9 +149,9 @@ TEST(CameraInfo, MalformedFilesAreRefusedNamingFileAndField) {
     return test::invalidInputMessage([&] { (void)loadCameraInfo(path); });
   };
   struct Case {
-    const char* from;
-    const char* to;
-    const char* expect;
+    std::string from;
+    std::string to;
+    std::string expect;
   };
   for (const Case& c : {Case{"plumb_bob", "equidistant", "distortion_model"},
                         Case{"image_width: 640", "image_width: -1", "image_width"},
@@ -166,7 +166,18 @@ TEST(CameraInfo, MalformedFilesAreRefusedNamingFileAndField) {
                         Case{"[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]",
                              "[2.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]", "rectification_matrix"},
                         Case{"projection_matrix:", "projection:", "projection_matrix"},
-                        Case{"camera_matrix:\n  rows: 3", "camera_matrix: [\n  rows: 3", "bad.yaml:"}}) {
+                        Case{"camera_matrix:\n  rows: 3", "camera_matrix: [\n  rows: 3", "bad.yaml:"},
+                        // Issue 23: duplicate keys, skew, K's third row, sizes, principal points.
+                        Case{"image_height: 480", "image_height: 480\nimage_width: 99", "duplicate key 'image_width'"},
+                        Case{"image_width: 640", "image_width: 2147483647", "image_width: must be in [1, 65536]"},
+                        Case{"[800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0]",
+                             "[800.0, 0.5, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0]", "no skew"},
+                        Case{"[800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0]",
+                             "[800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 1.0, 1.0]", "no skew"},
+                        Case{"[800.0, 0.0, 320.0, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0]",
+                             "[800.0, 0.0, 1e300, 0.0, 800.0, 240.0, 0.0, 0.0, 1.0]", "principal point"},
+                        Case{"camera_name: endoscope/left", "camera_name: " + std::string(3000, '['),
+                             "bad.yaml"}}) {
     const std::string msg = variant(c.from, c.to);
     EXPECT_NE(msg.find("bad.yaml"), std::string::npos) << msg;
     EXPECT_NE(msg.find(c.expect), std::string::npos) << c.to << " → " << msg;

@@ -122,6 +122,26 @@ TEST(MxtCodec, GoldenPosePacketRoundTripsByteExact) {
   EXPECT_EQ(again, goldenPoseMove());
 }
 
+TEST(MxtCodec, NonFiniteMonitorSlotsAreRefused) {
+  // Issue 23: a monitor slot typed pose or joint holding NaN used to decode as kOk.
+  for (const std::uint16_t type : {std::uint16_t{1}, std::uint16_t{2}}) {
+    for (std::size_t slot = 0; slot < 3; ++slot) {
+      MxtPacket p;
+      p.command = 1;
+      p.monitor[slot].recv_type = type;
+      packJoints({0.1f, std::numeric_limits<float>::quiet_NaN(), 0, 0, 0, 0, 0, 0}, p.monitor[slot].data);
+      Bytes a{};
+      encode(p, a);
+      MxtPacket d;
+      d.ccount = 99;
+      MxtReject why = MxtReject::kNone;
+      EXPECT_EQ(decode(a.data(), a.size(), d, &why), Status::kMalformed);
+      EXPECT_EQ(why, MxtReject::kNonFinite);
+      EXPECT_EQ(d.ccount, 99U) << "untouched";
+    }
+  }
+}
+
 TEST(MxtCodec, RandomPacketsRoundTrip) {
   std::mt19937 rng(test::kSeed);
   std::uniform_int_distribution<int> byte(0, 255), type(0, 11), io(0, 2), cmd(0, 2);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -173,6 +174,53 @@ TEST(SecureChannelTest, ContentIsChecked) {
   ASSERT_EQ(sealer.seal(1, plain.data(), plain.size(), buf.data(), buf.size(), n), Status::kOk);
   EXPECT_EQ(slave.receive(buf.data(), n, 10.0, got), Status::kMalformed);
   EXPECT_THROW(SlaveEndpoint(testKey(5), 3, EndpointOptions{0.0, 0.0}), InvalidInput);
+}
+
+TEST(SecureChannelTest, RefusalsLeaveEveryOutputUntouched) {
+  // Issue 23: a replay used to leave its decrypted bytes in `payload`; a NaN clock made both
+  // freshness comparisons false, so any authentic packet was accepted (and its number spent).
+  const Key k = deriveDirectionKey(testKey(4), 9, Direction::kMasterToSlave);
+  PacketSealer sealer(k, Direction::kMasterToSlave);
+  PacketOpener opener(k, Direction::kMasterToSlave);
+  const std::array<std::uint8_t, 5> secret{1, 2, 3, 4, 5};
+  std::array<std::uint8_t, 64> packet{};
+  std::size_t n = 0;
+  ASSERT_EQ(sealer.seal(2, secret.data(), secret.size(), packet.data(), packet.size(), n), Status::kOk);
+  std::array<std::uint8_t, 16> payload{};
+  std::size_t written = 0;
+  std::uint8_t kind = 0;
+  std::uint64_t seq = 0;
+  ASSERT_EQ(opener.open(packet.data(), n, payload.data(), payload.size(), written, kind, seq), Status::kOk);
+  EXPECT_EQ(written, 5U);
+  payload.fill(0xA5);
+  written = 99;
+  kind = 42;
+  seq = 1234;
+  EXPECT_EQ(opener.open(packet.data(), n, payload.data(), payload.size(), written, kind, seq), Status::kReplayed);
+  for (const std::uint8_t v : payload) EXPECT_EQ(v, 0xA5);
+  EXPECT_EQ(written, 99U);
+  EXPECT_EQ(kind, 42);
+  EXPECT_EQ(seq, 1234U);
+  packet[20] ^= 1U;  // forged
+  EXPECT_EQ(opener.open(packet.data(), n, payload.data(), payload.size(), written, kind, seq),
+            Status::kAuthenticationFailed);
+  for (const std::uint8_t v : payload) EXPECT_EQ(v, 0xA5);
+
+  MasterEndpoint master(testKey(5), 3);
+  SlaveEndpoint slave(testKey(5), 3);
+  std::array<std::uint8_t, 256> buf{};
+  ASSERT_EQ(master.send(command(1, -1e9), buf.data(), buf.size(), n), Status::kOk);
+  CommandMessage got;
+  got.stamp = 77;
+  for (const double now : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity()}) {
+    EXPECT_EQ(slave.receive(buf.data(), n, now, got), Status::kNonFiniteInput);
+    EXPECT_EQ(got.stamp, 77U);
+  }
+  EXPECT_EQ(slave.openerCounters().accepted, 0U) << "not opened: the sequence number is not spent";
+  ASSERT_EQ(master.send(command(2, 1.0), buf.data(), buf.size(), n), Status::kOk);
+  EXPECT_EQ(slave.receive(buf.data(), n, 1.0, got), Status::kOk);
+  EXPECT_EQ(got.stamp, 2U);
 }
 
 TEST(SecureChannelTest, SealAndOpenAllocateNothing) {

@@ -117,7 +117,7 @@ class Search {
  public:
   Search(const Task& task, const std::vector<Relation>& rels, const std::vector<bool>& use, bool first_feasible,
          Budget& budget)
-      : task_(task), rels_(rels), first_(first_feasible), n_(static_cast<int>(task.tasklets.size())), budget_(budget) {
+      : rels_(rels), first_(first_feasible), n_(static_cast<int>(task.tasklets.size())), budget_(budget) {
     base_ = baseNetwork(task, rels, use);
     for (std::size_t k = 0; k < rels.size(); ++k) {
       if (use[k] && rels[k].type == RelationType::kExcludes) disjunctions_.push_back(static_cast<int>(k));
@@ -202,7 +202,6 @@ class Search {
     }
   }
 
-  const Task& task_;
   const std::vector<Relation>& rels_;
   bool first_;
   int n_;
