@@ -67,11 +67,11 @@ fulcrum_add_example(fulcrum-train-segmenter MODULES skill SOURCES knot_tying/tra
 if(FULCRUM_BUILD_TESTS)
   add_test(NAME example.segment_write COMMAND fulcrum-segment --write-synthetic ${CMAKE_CURRENT_BINARY_DIR}/segment-test)
   add_test(NAME example.segment
-    COMMAND fulcrum-segment ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Knot_Tying_S001.txt
-            ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Knot_Tying_S001.transcription.txt --events --min-f1 0.9)
+    COMMAND fulcrum-segment ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Synthetic_S001.txt
+            ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Synthetic_S001.transcription.txt --events --min-f1 0.9)
   add_test(NAME example.segment_scorer
-    COMMAND fulcrum-segment ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Knot_Tying_S001.txt
-            ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Knot_Tying_S001.transcription.txt)
+    COMMAND fulcrum-segment ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Synthetic_S001.txt
+            ${CMAKE_CURRENT_BINARY_DIR}/segment-test/Synthetic_S001.transcription.txt)
   add_test(NAME example.segment_malformed COMMAND fulcrum-segment ${PROJECT_SOURCE_DIR}/README.md)
   add_test(NAME example.segment_bad_number COMMAND fulcrum-segment x.txt --rate 30abc)
   set_tests_properties(example.segment_write PROPERTIES FIXTURES_SETUP segment_data LABELS example)

@@ -207,7 +207,8 @@ double runFile(const std::vector<std::string>& files, const Settings& s, json& o
   if (files.size() < 2) return -1.0;
   std::ifstream tr(files[1]);
   if (!tr) throw InvalidInput(files[1], "cannot open file");
-  const std::vector<fulcrum::io::JigsawsGesture> g = fulcrum::io::readJigsawsTranscription(tr, files[1]);
+  const std::vector<fulcrum::io::JigsawsGesture> g = fulcrum::io::readJigsawsTranscription(
+      tr, files[1], fulcrum::io::jigsawsTaskOf(std::filesystem::path(files[1]).stem().string()));
   std::vector<double> truth;
   for (std::size_t i = 1; i < g.size(); ++i) truth.push_back(static_cast<double>(g[i].start - 1) / s.rate);
   const std::vector<double> det = times(b), base = skill::gripperBaseline(slaves);
@@ -287,11 +288,11 @@ int main(int argc, char** argv) {
       o.seed = seed;
       const skill::SyntheticDemonstration d = skill::makeSyntheticDemonstration(o);
       std::filesystem::create_directories(synthetic_dir);
-      std::ofstream k(synthetic_dir + "/Knot_Tying_S001.txt"),
-          t(synthetic_dir + "/Knot_Tying_S001.transcription.txt");
+      std::ofstream k(synthetic_dir + "/Synthetic_S001.txt"),
+          t(synthetic_dir + "/Synthetic_S001.transcription.txt");
       fulcrum::io::writeJigsawsKinematics(k, d.demo);
       fulcrum::io::writeJigsawsTranscription(t, skill::syntheticTranscription(d));
-      std::printf("wrote %s/Knot_Tying_S001.txt and its transcription (%zu frames at 30 Hz)\n",
+      std::printf("wrote %s/Synthetic_S001.txt and its transcription (%zu frames at 30 Hz)\n",
                   synthetic_dir.c_str(), d.demo.arms.front().size());
       return 0;
     }

@@ -136,6 +136,18 @@ inline Outcome jigsawsTranscription(std::string_view in) {
     FULCRUM_FUZZ_REQUIRE(back.size() == g.size());
     for (std::size_t i = 0; i < g.size(); ++i)
       FULCRUM_FUZZ_REQUIRE(back[i].start == g[i].start && back[i].end == g[i].end && back[i].label == g[i].label);
+    // A task only narrows the vocabulary: knot tying refuses exactly the files with another gesture.
+    bool knot_only = true;
+    for (const io::JigsawsGesture& x : g)
+      knot_only = knot_only && (x.label == "G1" || (x.label.size() == 3 && x.label >= "G11"));
+    std::istringstream knot{std::string(in)};
+    bool accepted = true;
+    try {
+      FULCRUM_FUZZ_REQUIRE(io::readJigsawsTranscription(knot, "fuzz.txt", "Knot_Tying").size() == g.size());
+    } catch (const InvalidInput&) {
+      accepted = false;
+    }
+    FULCRUM_FUZZ_REQUIRE(accepted == knot_only);
   });
 }
 

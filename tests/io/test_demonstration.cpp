@@ -2,6 +2,8 @@
 // four 19-column blocks to the right fields and makes the rotations orthonormal; transcriptions are
 // read as 1-based inclusive frame ranges; every malformed input names its file and line.
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
@@ -180,6 +182,52 @@ TEST(Jigsaws, Transcriptions) {
   EXPECT_NE(error("61 145 X1\n").find("t.txt:1: expected 'start end G<k>'"), std::string::npos);
   EXPECT_NE(error("61 145\n").find("t.txt:1"), std::string::npos);
   EXPECT_NE(error("").find("no gestures"), std::string::npos);
+}
+
+TEST(Jigsaws, GestureSetsPerTask) {
+  EXPECT_EQ(jigsawsTaskOf("Knot_Tying_B001"), "Knot_Tying");
+  EXPECT_EQ(jigsawsTaskOf("Suturing_F003"), "Suturing");
+  EXPECT_EQ(jigsawsTaskOf("B001"), "");
+  const auto read = [](const std::string& text, std::string_view task) {
+    std::istringstream s(text);
+    return readJigsawsTranscription(s, "Knot_Tying_B001.txt", task);
+  };
+  // Knot tying: G1, G11 ... G15 only.
+  EXPECT_EQ(read("1 40 G1\n41 90 G12\n91 99 G15\n", "Knot_Tying").size(), 3U);
+  const std::string refused =
+      test::invalidInputMessage([&] { (void)read("1 40 G1\n41 90 G5\n", "Knot_Tying"); });
+  EXPECT_NE(refused.find("Knot_Tying_B001.txt:2: G5 is not a gesture of Knot_Tying (G1, G11, G12, G13, G14, G15)"),
+            std::string::npos)
+      << refused;
+  // A task the reader has no vocabulary for, or none named: all of G1 ... G15.
+  EXPECT_EQ(read("1 40 G5\n41 90 G7\n", "Suturing").size(), 2U);
+  EXPECT_EQ(read("1 40 G5\n41 90 G15\n", "").size(), 2U);
+  for (long k = 1; k <= kJigsawsGestureCount; ++k) {
+    const bool knot = k == 1 || k >= 11;
+    EXPECT_EQ((jigsawsGestureSet("Knot_Tying") >> k) & 1U, knot ? 1U : 0U) << k;
+    EXPECT_EQ((jigsawsGestureSet("Needle_Passing") >> k) & 1U, 1U) << k;
+  }
+  EXPECT_EQ(jigsawsGestureSet("") & 1U, 0U);  // no G0
+}
+
+TEST(Jigsaws, FindsTrialsWithTheirSubjectAndTask) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "fulcrum_test_jigsaws_find" / "Knot_Tying";
+  fs::remove_all(dir.parent_path());
+  fs::create_directories(dir / "kinematics" / "AllGestures");
+  fs::create_directories(dir / "transcriptions");
+  for (const char* n : {"Knot_Tying_C002", "Knot_Tying_B001", "Knot_Tying_Z009"}) {
+    std::ofstream(dir / "transcriptions" / (std::string(n) + ".txt")) << "1 2 G1\n";
+    if (std::string(n) != "Knot_Tying_Z009")  // no kinematics: not a trial
+      std::ofstream(dir / "kinematics" / "AllGestures" / (std::string(n) + ".txt")) << "\n";
+  }
+  const std::vector<JigsawsTrialFiles> t = findJigsawsTrials(dir.string());
+  ASSERT_EQ(t.size(), 2U);
+  EXPECT_EQ(t[0].name, "Knot_Tying_B001");
+  EXPECT_EQ(t[0].subject, "B");
+  EXPECT_EQ(t[0].task, "Knot_Tying");
+  EXPECT_EQ(t[1].subject, "C");
+  fs::remove_all(dir.parent_path());
 }
 
 TEST(Jigsaws, WriterRoundTrip) {

@@ -32,7 +32,6 @@ TEST(JsonDocument, PositionsOfEveryValue) {
   EXPECT_EQ(doc.where(r["a"][1]["b"]), "f.json:2:18");
   EXPECT_EQ(doc.where(r["c"]), "f.json:3:8");
   EXPECT_EQ(doc.where(r["d"]), "f.json:4:8");
-  EXPECT_EQ(doc.line(r["d"]), 4U);
   const Json other = 1;
   EXPECT_EQ(doc.where(other), "f.json");  // not of this document
 }

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -259,6 +261,24 @@ TEST(Events, RecoverTheGeneratorsTruth) {
       EXPECT_EQ(gripper_checked, 5 * 2 * 2);
     }
   }
+}
+
+TEST(Synthetic, TranscriptionReadsBackInJigsawsVocabulary) {
+  SyntheticOptions o;
+  o.rate = 30.0;
+  const SyntheticDemonstration g = makeSyntheticDemonstration(o);
+  const std::vector<io::JigsawsGesture> t = syntheticTranscription(g);
+  ASSERT_GE(t.size(), 2U);
+  std::stringstream s;
+  io::writeJigsawsTranscription(s, t);
+  const std::vector<io::JigsawsGesture> back = io::readJigsawsTranscription(s, "synthetic.txt");
+  ASSERT_EQ(back.size(), t.size());
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    EXPECT_EQ(back[k].start, t[k].start);
+    EXPECT_EQ(back[k].end, t[k].end);
+    EXPECT_EQ(back[k].label, "G" + std::to_string(k % 15 + 1));
+  }
+  EXPECT_EQ(back.back().end, static_cast<long>(g.demo.arms.front().size()));
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <istream>
@@ -334,15 +335,38 @@ struct JigsawsGesture {
   std::string label;  ///< "G1" … "G15"
 };
 
+/// The gestures a JIGSAWS task's transcriptions may use, as a bit set (bit k for G<k>).
+/// Knot tying uses G1, G11, G12, G13, G14 and G15 (the data set's own description, and every
+/// transcription of the development split). For any other task name — suturing and needle passing
+/// included, whose transcriptions this project has not seen — the whole vocabulary G1 … G15: a
+/// reader does not refuse what it cannot check.
+/// @param task the task's name as in the trial names ("Knot_Tying"); empty: any task
+[[nodiscard]] inline std::uint32_t jigsawsGestureSet(std::string_view task) noexcept {
+  if (task == "Knot_Tying") return (1U << 1) | (1U << 11) | (1U << 12) | (1U << 13) | (1U << 14) | (1U << 15);
+  return ((1U << (kJigsawsGestureCount + 1)) - 1U) & ~1U;
+}
+
+/// The task of a JIGSAWS trial name: what precedes the last '_' ("Knot_Tying" of
+/// "Knot_Tying_B001"); empty when the name has no '_'.
+/// @param trial the trial's name (a file name without its folder and extension)
+[[nodiscard]] inline std::string jigsawsTaskOf(std::string_view trial) {
+  const std::size_t us = trial.rfind('_');
+  return us == std::string_view::npos ? std::string() : std::string(trial.substr(0, us));
+}
+
 /// Reads a JIGSAWS transcription (`transcriptions/<task>_<subject><trial>.txt`): lines
 /// `start end G<k>`, gestures in increasing, non-overlapping order.
 /// @param in the stream
 /// @param name used in error messages
+/// @param task the trial's task ("Knot_Tying"; `jigsawsTaskOf`): its labels must be in
+///        `jigsawsGestureSet(task)`; empty: any of G1 … G15
 /// @throws InvalidInput "name:line: …" for a line that is not `start end G<k>` (k in 1..15, no
-///         leading zero), start > end, a start below 1, an end past `kJigsawsMaxFrame`, a gesture
-///         that overlaps or precedes the previous one, or an empty file
+///         leading zero), a gesture the task does not use, start > end, a start below 1, an end
+///         past `kJigsawsMaxFrame`, a gesture that overlaps or precedes the previous one, or an
+///         empty file
 [[nodiscard]] inline std::vector<JigsawsGesture> readJigsawsTranscription(
-    std::istream& in, const std::string& name = "transcription.txt") {
+    std::istream& in, const std::string& name = "transcription.txt", std::string_view task = {}) {
+  const std::uint32_t allowed = jigsawsGestureSet(task);
   std::vector<JigsawsGesture> out;
   std::string line;
   long number = 0;
@@ -359,6 +383,13 @@ struct JigsawsGesture {
                          "expected 'start end G<k>' with k in 1..15, found '" + core::excerpt(line) + "'");
     }
     g.label = std::string(f[2]);
+    if ((allowed & (1U << k)) == 0) {
+      std::string vocabulary;
+      for (long m = 1; m <= kJigsawsGestureCount; ++m)
+        if ((allowed & (1U << m)) != 0) vocabulary += (vocabulary.empty() ? "G" : ", G") + std::to_string(m);
+      throw InvalidInput(detail::where(name, number),
+                         g.label + " is not a gesture of " + std::string(task) + " (" + vocabulary + ")");
+    }
     if (g.start < 1 || g.start > g.end || g.end > kJigsawsMaxFrame)
       throw InvalidInput(detail::where(name, number),
                          "needs 1 <= start <= end <= " + std::to_string(kJigsawsMaxFrame));
@@ -374,6 +405,7 @@ struct JigsawsGesture {
 struct JigsawsTrialFiles {
   std::string name;           ///< e.g. "Knot_Tying_B001"
   std::string subject;        ///< e.g. "B": the letters between the last '_' and the trial number
+  std::string task;           ///< e.g. "Knot_Tying": what precedes the last '_' (`jigsawsTaskOf`)
   std::string kinematics;     ///< `kinematics/AllGestures/<name>.txt`
   std::string transcription;  ///< `transcriptions/<name>.txt`
 };
@@ -403,7 +435,7 @@ struct JigsawsTrialFiles {
     const std::size_t b = us == std::string::npos ? 0 : us + 1;
     if (d == name.size() || d <= b)
       throw InvalidInput((tr / (name + ".txt")).string(), "trial name is not <task>_<subject><number>");
-    out.push_back({name, name.substr(b, d - b), k.string(), e.path().string()});
+    out.push_back({name, name.substr(b, d - b), jigsawsTaskOf(name), k.string(), e.path().string()});
   }
   if (ec) throw InvalidInput(dir, "cannot be listed: " + ec.message());
   std::sort(out.begin(), out.end(),

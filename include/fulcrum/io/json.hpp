@@ -79,12 +79,6 @@ class JsonDocument {
     const auto it = offset_.find(&value);
     return it == offset_.end() ? source_ : position(it->second);
   }
-  /// 1-based line of a value of this document (1 for any other).
-  /// @param value a value of `root()`
-  [[nodiscard]] std::size_t line(const Json& value) const {
-    const auto it = offset_.find(&value);
-    return it == offset_.end() ? 1 : lineColumn(it->second).first;
-  }
 
   /// Throws `InvalidInput(where(value) + ": " + item, why)`.
   /// @param value the offending value (its position is reported)

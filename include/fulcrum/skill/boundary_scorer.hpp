@@ -36,6 +36,7 @@
 
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/io/demonstration.hpp"
+#include "fulcrum/io/json.hpp"
 #include "fulcrum/skill/events.hpp"
 #include "fulcrum/skill/gestures.hpp"
 
@@ -609,7 +610,7 @@ struct LosoResult {
   t.name = f.name;
   t.subject = f.subject;
   t.demo = io::readJigsawsKinematics(kin, f.kinematics, rate).slaves();
-  const std::vector<io::JigsawsGesture> g = io::readJigsawsTranscription(tr, f.transcription);
+  const std::vector<io::JigsawsGesture> g = io::readJigsawsTranscription(tr, f.transcription, f.task);
   for (std::size_t i = 1; i < g.size(); ++i)
     t.boundaries.push_back(static_cast<double>(g[i].start - 1) / rate);
   return t;
@@ -647,81 +648,50 @@ struct LosoResult {
           {"weights", vec(s.weights)}};
 }
 
-/// Reads a boundary scorer parameter file.
+/// Reads a boundary scorer parameter file (through `io::JsonDocument`).
 /// @param text the file's contents
 /// @param name the file's name in error messages
-/// @throws InvalidInput "name: …" for malformed JSON, nesting deeper than kBoundaryScorerMaxDepth,
-///         another format, version or feature set, a
-///         missing or non-finite number, vectors of the wrong length, a scale ≤ 0, a threshold
-///         outside (0, 1) or a separation ≤ 0
+/// @throws InvalidInput "name:line:column: key: …" for malformed JSON, duplicate keys, nesting
+///         deeper than kBoundaryScorerMaxDepth, another format, version or feature set, a missing
+///         or non-finite number, vectors of the wrong length, a scale ≤ 0, a threshold outside
+///         (0, 1) or a separation outside (0, 1e6] s
 [[nodiscard]] inline BoundaryScorer parseBoundaryScorer(const std::string& text, const std::string& name) {
-  nlohmann::json j;
-  try {
-    // Nesting deeper than the format has is refused while parsing (no deep copy or recursion later).
-    j = nlohmann::json::parse(text, [&name](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
-      if (depth > kBoundaryScorerMaxDepth)
-        throw InvalidInput(name, "nests deeper than " + std::to_string(kBoundaryScorerMaxDepth) + " levels");
-      return true;
-    });
-  } catch (const nlohmann::json::exception& e) {
-    throw InvalidInput(name, std::string("is not valid JSON: ") + e.what());
-  }
-  const auto need = [&](const char* key) -> const nlohmann::json& {
-    if (!j.is_object() || !j.contains(key)) throw InvalidInput(name, std::string("has no '") + key + "'");
-    return j.at(key);
-  };
-  const auto number = [&](const char* key) {
-    const nlohmann::json& v = need(key);
-    if (!v.is_number() || !std::isfinite(v.get<double>()))
-      throw InvalidInput(name + ": '" + key + "'", "must be a finite number");
-    return v.get<double>();
-  };
-  const auto text_of = [&](const char* key) {
-    const nlohmann::json& v = need(key);
-    if (!v.is_string()) throw InvalidInput(name + ": '" + key + "'", "must be a string");
-    return v.get<std::string>();
-  };
+  const io::JsonDocument doc(text, name, kBoundaryScorerMaxDepth);
+  const io::Json& j = doc.root();
+  if (!j.is_object()) doc.fail(j, "", "a boundary scorer file is one JSON object");
+  const auto text_of = [&](const char* key) { return doc.string(doc.at(j, key, ""), key); };
+  const auto number = [&](const char* key) { return doc.number(doc.at(j, key, ""), key); };
+  const auto flag = [&](const char* key) { return doc.boolean(doc.at(j, key, ""), key); };
   const auto vector = [&](const char* key) {
-    const nlohmann::json& v = need(key);
+    const io::Json& v = doc.at(j, key, "");
     if (!v.is_array() || v.size() != kBoundaryFeatureCount)
-      throw InvalidInput(name + ": '" + key + "'",
-                         "must be an array of " + std::to_string(kBoundaryFeatureCount) + " numbers");
+      doc.fail(v, key, "must be an array of " + std::to_string(kBoundaryFeatureCount) + " numbers");
     Eigen::VectorXd out(static_cast<Eigen::Index>(kBoundaryFeatureCount));
-    for (std::size_t i = 0; i < kBoundaryFeatureCount; ++i) {
-      if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
-        throw InvalidInput(name + ": '" + key + "'[" + std::to_string(i) + "]", "must be a finite number");
-      out[static_cast<Eigen::Index>(i)] = v[i].get<double>();
-    }
+    for (std::size_t i = 0; i < kBoundaryFeatureCount; ++i)
+      out[static_cast<Eigen::Index>(i)] = doc.number(v[i], std::string(key) + "[" + std::to_string(i) + "]");
     return out;
   };
   if (text_of("format") != kBoundaryScorerFormat)
-    throw InvalidInput(name + ": 'format'", std::string("must be \"") + kBoundaryScorerFormat + "\"");
-  const nlohmann::json& version = need("version");
-  if (!version.is_number_integer() || version.get<long long>() != 1)
-    throw InvalidInput(name + ": 'version'", "must be 1");
+    doc.fail(doc.at(j, "format", ""), "format", std::string("must be \"") + kBoundaryScorerFormat + "\"");
+  (void)doc.integer(doc.at(j, "version", ""), "version", 1, 1);
   if (text_of("features") != kBoundaryFeatureSet)
-    throw InvalidInput(name + ": 'features'", std::string("must be \"") + kBoundaryFeatureSet + "\"");
+    doc.fail(doc.at(j, "features", ""), "features", std::string("must be \"") + kBoundaryFeatureSet + "\"");
   BoundaryScorer s;
   s.trained_on = text_of("trained_on");
-  if (j.contains("trainer")) s.trainer = j.at("trainer");
+  if (const io::Json* trainer = io::JsonDocument::find(j, "trainer")) s.trainer = nlohmann::json(*trainer);
   s.threshold = number("threshold");
   s.min_separation = number("min_separation");
-  const auto flag = [&](const char* key) {
-    const nlohmann::json& v = need(key);
-    if (!v.is_boolean()) throw InvalidInput(name + ": '" + key + "'", "must be true or false");
-    return v.get<bool>();
-  };
   s.drop_first = flag("drop_first");
   s.drop_last = flag("drop_last");
   s.bias = number("bias");
   s.mean = vector("mean");
   s.scale = vector("scale");
   s.weights = vector("weights");
-  if (!(s.threshold > 0.0 && s.threshold < 1.0))
-    throw InvalidInput(name + ": 'threshold'", "must lie in (0, 1)");
+  if (!(s.threshold > 0.0 && s.threshold < 1.0)) doc.fail(doc.at(j, "threshold", ""), "threshold", "must lie in (0, 1)");
   if (!(s.min_separation > 0.0) || s.min_separation > 1e6)
-    throw InvalidInput(name + ": 'min_separation'", "must be positive (seconds)");
-  if (!(s.scale.array() > 0.0).all()) throw InvalidInput(name + ": 'scale'", "must be positive");
+    doc.fail(doc.at(j, "min_separation", ""), "min_separation", "must lie in (0, 1e6] seconds");
+  for (Eigen::Index i = 0; i < s.scale.size(); ++i)
+    if (!(s.scale[i] > 0.0)) doc.fail(doc.at(j, "scale", "")[static_cast<std::size_t>(i)], "scale[" + std::to_string(i) + "]", "must be positive");
   return s;
 }
 

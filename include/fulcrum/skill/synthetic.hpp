@@ -234,7 +234,8 @@ struct SyntheticDemonstration {
 
 /// A JIGSAWS-style transcription of a synthetic demonstration: one gesture per move of the shared
 /// schedule, from the move's first frame to the frame before the next move (the first gesture from
-/// frame 1, the last to the end); labels G1, G2, … in order. Frames are 1-based.
+/// frame 1, the last to the end); labels G1, G2, … in order, after G15 again from G1 (JIGSAWS'
+/// vocabulary has 15). Frames are 1-based.
 /// @param d a generated demonstration
 [[nodiscard]] inline std::vector<io::JigsawsGesture> syntheticTranscription(const SyntheticDemonstration& d) {
   std::vector<long> starts{1};
@@ -247,7 +248,7 @@ struct SyntheticDemonstration {
   std::vector<io::JigsawsGesture> g;
   for (std::size_t k = 0; k < starts.size(); ++k) {
     const long end = k + 1 < starts.size() ? starts[k + 1] - 1 : frames;
-    g.push_back({starts[k], end, "G" + std::to_string(k + 1)});
+    g.push_back({starts[k], end, "G" + std::to_string(k % static_cast<std::size_t>(io::kJigsawsGestureCount) + 1)});
   }
   return g;
 }
