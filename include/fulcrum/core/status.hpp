@@ -6,9 +6,11 @@
 
 namespace fulcrum::core {
 
-/// Outcome of a loop-rate function. Loop code never throws: it returns one of these, marked
-/// `[[nodiscard]]`, and writes results into caller-owned storage only when the status is `kOk`
-/// (unless a function documents otherwise).
+/// Outcome of a loop-rate function. Loop code never throws: it returns one of these and writes
+/// results into caller-owned storage only when the status is `kOk` (unless a function documents
+/// otherwise). The type itself is `[[nodiscard]]`: every function returning a `Status` warns when
+/// its caller drops it, whether or not the function says so; a caller that means to ignore one
+/// writes `(void)` and, in examples, a comment why.
 ///
 /// Codes are grouped by hundreds so that `category()` can tell the kind of failure:
 /// - 0: success
@@ -17,7 +19,7 @@ namespace fulcrum::core {
 /// - 3xx: numerics (no convergence, rank deficiency)
 /// - 4xx: data and links (stale, lost, malformed, forged, replayed)
 /// - 5xx: state and capacity (not ready, full, threshold reached)
-enum class Status : std::uint16_t {
+enum class [[nodiscard]] Status : std::uint16_t {
   kOk = 0,  ///< Success; outputs are valid.
 
   kNonFiniteInput = 100,   ///< An input held NaN or infinity; outputs untouched.

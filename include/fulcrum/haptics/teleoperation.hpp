@@ -408,8 +408,9 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
     detail::BackwardPacket bp;
     while (backward.receive(t, bp)) {
       const F1 f(bp.force);
-      raw.measurement(bp.echo, f);
-      lowpass.measurement(bp.echo, f);
+      // A baseline refuses an echo older than its newest (kStale): it keeps the newest, as intended.
+      (void)raw.measurement(bp.echo, f);
+      (void)lowpass.measurement(bp.echo, f);
       if (compensator.measurement(bp.echo, f) == core::Status::kOk) {
         compensator.model().adapt(bp.x, bp.v, bp.t, bp.force);
       }
@@ -437,7 +438,7 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
       case FeedbackMethod::kWaveVariables: {
         F1 force = F1::Zero(), u = F1::Zero();
         wave_master_filtered += wave_alpha * (wave_in_master - wave_master_filtered);
-        wave.master(F1(vm), F1(wave_master_filtered), force, u);
+        if (wave.master(F1(vm), F1(wave_master_filtered), force, u) != core::Status::kOk) force = u = F1::Zero();
         f_disp = force(0);
         u_wave = u(0);
         break;
@@ -459,7 +460,8 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
     tr.x_master.push_back(xm);
     tr.v_master.push_back(vm);
     tr.f_display.push_back(f_disp);
-    forward.send(detail::ForwardPacket{stamp, xm, vm, u_wave}, t);
+    // kCapacityExceeded drops the packet and counts it in the channel's stats (the finite t cannot fail).
+    (void)forward.send(detail::ForwardPacket{stamp, xm, vm, u_wave}, t);
     vm += am * dt;
     xm += vm * dt;
 
@@ -497,12 +499,12 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
     if (o.method == FeedbackMethod::kWaveVariables) {
       F1 xdot = F1::Zero(), v = F1::Zero();
       wave_slave_filtered += wave_alpha * (wave_in_slave - wave_slave_filtered);
-      wave.slave(F1(wave_slave_filtered), F1(f_meas), xdot, v);
+      if (wave.slave(F1(wave_slave_filtered), F1(f_meas), xdot, v) != core::Status::kOk) xdot = v = F1::Zero();
       v_cmd = xdot(0);
       x_cmd += v_cmd * dt;
       wave_back = v(0);
     }
-    backward.send(detail::BackwardPacket{slave_stamp, f_meas, xs, vs, t, wave_back}, t);
+    (void)backward.send(detail::BackwardPacket{slave_stamp, f_meas, xs, vs, t, wave_back}, t);  // as forward
     tr.x_slave.push_back(xs);
     tr.f_tissue.push_back(f_tissue);
     tr.surface.push_back(surface);
