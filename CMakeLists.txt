@@ -33,18 +33,18 @@ set(FULCRUM_GENERATED_INCLUDE_DIR "${PROJECT_BINARY_DIR}/generated/include")
 configure_file(cmake/version.hpp.in "${FULCRUM_GENERATED_INCLUDE_DIR}/fulcrum/core/version.hpp" @ONLY)
 
 # ---------------------------------------------------------------------------------------------------
-# One INTERFACE target per module. Include direction (DESIGN.md): core <- kinematics, trajectory, fem,
-# io <- task <- skill; io <- kinematics; core, kinematics <- vision; fem <- haptics <- net; kinematics, vision, net <- drivers.
+# One INTERFACE target per module, linking what its headers include (scripts/module_graph.py --check,
+# CTest docs.module_graph, keeps the two equal; the graph is drawn in docs/index.md).
 set(FULCRUM_MODULES core kinematics trajectory fem io task skill vision haptics net drivers)
 set(fulcrum_deps_core Eigen3::Eigen)
 set(fulcrum_deps_kinematics fulcrum_core fulcrum_io)
 set(fulcrum_deps_trajectory fulcrum_core)
 set(fulcrum_deps_fem fulcrum_core SuiteSparse::CHOLMOD Threads::Threads)
 set(fulcrum_deps_io fulcrum_core nlohmann_json::nlohmann_json)
-set(fulcrum_deps_task fulcrum_core fulcrum_trajectory fulcrum_io)
+set(fulcrum_deps_task fulcrum_core fulcrum_io)
 set(fulcrum_deps_skill fulcrum_task fulcrum_trajectory fulcrum_kinematics fulcrum_io)
 set(fulcrum_deps_vision fulcrum_core fulcrum_kinematics)
-set(fulcrum_deps_haptics fulcrum_core fulcrum_fem)
+set(fulcrum_deps_haptics fulcrum_core)
 set(fulcrum_deps_net fulcrum_core fulcrum_haptics PkgConfig::SODIUM)
 set(fulcrum_deps_drivers fulcrum_core fulcrum_kinematics fulcrum_vision fulcrum_net yaml-cpp Threads::Threads)
 

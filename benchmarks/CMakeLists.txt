@@ -45,7 +45,7 @@ target_compile_definitions(fulcrum_bench_skill PRIVATE FULCRUM_SOURCE_DIR="${PRO
 
 # The teleoperation comparison table of docs/haptics.md (a program, not a Google Benchmark).
 add_executable(fulcrum_teleop_table haptics/teleop_table.cpp)
-target_link_libraries(fulcrum_teleop_table PRIVATE fulcrum::haptics fulcrum_warnings)
+target_link_libraries(fulcrum_teleop_table PRIVATE fulcrum::haptics fulcrum::fem fulcrum_warnings)
 if(FULCRUM_BUILD_TESTS)
   add_test(NAME benchmark.teleop_table_smoke COMMAND fulcrum_teleop_table --seeds 1)
   set_tests_properties(benchmark.teleop_table_smoke PROPERTIES LABELS haptics TIMEOUT 600)

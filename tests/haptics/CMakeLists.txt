@@ -6,3 +6,5 @@ fulcrum_add_test_module(haptics
   test_incision_force.cpp
   test_passivity.cpp
   test_teleoperation.cpp)
+# The force predictor is checked against the XFEM body (fem is the test's dependency, not haptics').
+target_link_libraries(fulcrum_test_haptics PRIVATE fulcrum::fem)
