@@ -186,11 +186,8 @@ void BM_ArmSolveThroughTrocar(benchmark::State& state) {
   const Arm<double> arm = config.makeArm(0);
   // A 1 kHz spiral of tip poses around the nominal one, solved from the previous cycle.
   std::vector<fulcrum::core::Isometry3<double>> targets;
-  ArmJoints<double> seed;
-  seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
-  Eigen::Vector3d towards_base = arm.baseInWorld().translation() - arm.trocar().p_world_fulcrum;
-  towards_base.z() = 0;
-  const Eigen::Vector3d dir0 = (-(0.45 * towards_base.normalized() + Eigen::Vector3d(0, 0, 1))).normalized();
+  ArmJoints<double> seed = config.arms[0].home;
+  const Eigen::Vector3d dir0 = config.arms[0].port_axis;
   const Eigen::Vector3d ex = dir0.unitOrthogonal(), ey = dir0.cross(ex);
   for (int k = 0; k < kPoses; ++k) {
     const double a = 2 * M_PI * k / kPoses;

@@ -118,17 +118,17 @@ void BM_EyeToHandCommand(benchmark::State& state) {
   const auto config = fulcrum::kinematics::SystemConfig::paperDefault();
   const auto endoscope = config.makeArm(config.endoscopeIndex());
   const auto arm = config.makeArm(0);
-  fulcrum::kinematics::ArmJoints<double> seed, q, qe;
-  seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
-  Isometry3d T = Isometry3d::Identity();
+  const fulcrum::kinematics::ArmJoints<double> seed = config.arms[0].home;
+  fulcrum::kinematics::ArmJoints<double> q, qe;
+  Isometry3d T;
   const Eigen::Vector3d d = Eigen::Vector3d(0.3, 0.1, -1).normalized();
-  T.linear() << d.unitOrthogonal(), d.cross(d.unitOrthogonal()), d;
-  T.translation() = arm.trocar().p_world_fulcrum + 0.08 * d;
-  if (arm.solve(T, 0.0, seed, q) != fulcrum::Status::kOk) state.SkipWithError("instrument pose unreachable");
+  if (arm.trocar().straightTip(arm.trocar().p_world_fulcrum + 0.08 * d, T) != fulcrum::Status::kOk ||
+      arm.solve(T, 0.0, seed, q) != fulcrum::Status::kOk)
+    state.SkipWithError("instrument pose unreachable");
   const Eigen::Vector3d de = (endoscope.trocar().p_world_fulcrum - endoscope.baseInWorld().translation()).normalized();
-  T.linear() << de.unitOrthogonal(), de.cross(de.unitOrthogonal()), de;
-  T.translation() = endoscope.trocar().p_world_fulcrum + 0.06 * de;
-  if (endoscope.solve(T, 0.0, seed, qe) != fulcrum::Status::kOk) state.SkipWithError("endoscope pose unreachable");
+  if (endoscope.trocar().straightTip(endoscope.trocar().p_world_fulcrum + 0.06 * de, T) != fulcrum::Status::kOk ||
+      endoscope.solve(T, 0.0, seed, qe) != fulcrum::Status::kOk)
+    state.SkipWithError("endoscope pose unreachable");
   EyeToHandChain<double> chain(endoscope, Isometry3d::Identity(), arm);
   (void)chain.setEndoscope(qe);
   InstrumentCommand<double> c;

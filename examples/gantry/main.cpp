@@ -50,12 +50,6 @@ Iso tipAt(const Arm<double>& arm, const Eigen::Vector3d& dir0, double t, double 
   return T_mount * f.T_mount_tip;
 }
 
-Eigen::Vector3d portDirection(const Arm<double>& arm) {
-  Eigen::Vector3d towards_base = arm.baseInWorld().translation() - arm.trocar().p_world_fulcrum;
-  towards_base.z() = 0;
-  return (-(0.45 * towards_base.normalized() + Eigen::Vector3d(0, 0, 1))).normalized();
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -96,9 +90,8 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < config.arms.size(); ++i) {
     const ArmConfig& ac = config.arms[i];
     const Arm<double> arm = config.makeArm(i);
-    const Eigen::Vector3d dir0 = portDirection(arm);
-    ArmJoints<double> q;
-    q.robot << 0, 0.6, 1.2, 0, 0.9, 0;
+    const Eigen::Vector3d dir0 = ac.port_axis;
+    ArmJoints<double> q = ac.home;
     const int cycles = static_cast<int>(seconds * 1000);
     const bool moving = ac.tool == ToolKind::kInstrument;
     int solved = 0, branch0 = -1, branch_changes = 0;
@@ -110,11 +103,9 @@ int main(int argc, char** argv) {
       Iso target;
       if (moving) {
         target = tipAt(arm, dir0, t, seconds);
-      } else {  // the endoscope holds its view: a rigid shaft looking along the port direction
-        Iso T = Iso::Identity();
-        T.linear() << dir0.unitOrthogonal(), dir0.cross(dir0.unitOrthogonal()), dir0;
-        T.translation() = arm.trocar().p_world_fulcrum + 0.06 * dir0;
-        target = T;
+      } else if (arm.trocar().straightTip(arm.trocar().p_world_fulcrum + 0.06 * dir0, target) != Status::kOk) {
+        // the endoscope holds its view: a rigid shaft looking along the port axis
+        target = Iso::Identity();  // unreachable: the solve below reports it
       }
       ArmJoints<double> next;
       ArmSolveInfo<double> info;

@@ -59,9 +59,9 @@ double intent(double t, double duration, double speed) {
 
 IncisionRun runIncision(Display display, double duration, double rtt) {
   const kinematics::SystemConfig cfg = kinematics::SystemConfig::paperDefault();
-  const kinematics::Arm<double> arm = cfg.makeArm(armIndex(cfg, "left"));
+  const kinematics::Arm<double> arm = cfg.makeArm("left");
   const Vector3d f0 = arm.trocar().p_world_fulcrum;
-  const Vector3d d = portDirection(arm);  // into the body
+  const Vector3d d = cfg.arm("left").port_axis;  // into the body
   const Vector3d surface = f0 + 0.07 * d;
   // The true tissue and the master's model of it (20 % too soft, rupture 10 % early).
   haptics::IncisionPredictorParams truth;
@@ -77,9 +77,11 @@ IncisionRun runIncision(Display display, double duration, double rtt) {
       haptics::IncisionForcePredictor(model), haptics::CompensatorOptions{});
   // The arm starts with the tip 5 mm above the surface.
   kinematics::ArmJoints<double> q;
-  if (arm.solve(straightTip(arm, surface - 0.005 * d), 0.0, defaultSeed(), q) != Status::kOk)
+  core::Isometry3d T_start;
+  if (arm.trocar().straightTip(surface - 0.005 * d, T_start) != Status::kOk ||
+      arm.solve(T_start, 0.0, cfg.arm("left").home, q) != Status::kOk)
     throw InvalidInput("incision", "start pose unreachable");
-  PatientSideArm hw(q);
+  PatientSideArm hw(cfg.arm("left").robot, q);
   // The network: a relay on loopback, rtt/2 each way (none for the undelayed reference).
   net::UdpSocket master_sock, slave_sock;
   haptics::ChannelOptions way;
@@ -108,7 +110,9 @@ IncisionRun runIncision(Display display, double duration, double rtt) {
         if (c.stamp > newest) newest = c.stamp, target = Vector3d(c.p[0], c.p[1], c.p[2]);
       }
       kinematics::ArmJoints<double> next;
-      if (arm.solve(straightTip(arm, target), 0.0, q, next) == Status::kOk) {
+      core::Isometry3d T_target;
+      if (arm.trocar().straightTip(target, T_target) == Status::kOk &&
+          arm.solve(T_target, 0.0, q, next) == Status::kOk) {
         // Seven 1 kHz ticks per MXT cycle: the wrist servos step each, the robot's exchange once.
         for (int k = 0; k < 7; ++k) {
           kinematics::ArmJoints<double> cmd = next;

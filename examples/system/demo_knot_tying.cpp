@@ -33,10 +33,10 @@ bool executeOnMxt(const skill::Instantiation& inst, const kinematics::SystemConf
   char line[400];
   bool ok = true;
   for (const skill::ArmTrajectory& a : inst.arms) {
-    const kinematics::Arm<double> arm = cfg.makeArm(armIndex(cfg, a.track));
+    const kinematics::Arm<double> arm = cfg.makeArm(a.track);
     kinematics::ArmJoints<double> q;
-    if (arm.solve(a.pose[0], a.jaw[0], defaultSeed(), q) != Status::kOk) return false;
-    PatientSideArm hw(q);
+    if (arm.solve(a.pose[0], a.jaw[0], cfg.arm(a.track).home, q) != Status::kOk) return false;
+    PatientSideArm hw(cfg.arm(a.track).robot, q);
     kinematics::ArmJoints<double> seed = q;
     double worst = 0, worst_fulcrum = 0;
     for (std::size_t k = 0; k < inst.time.size(); ++k) {

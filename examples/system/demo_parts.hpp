@@ -29,36 +29,6 @@ inline double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-/// The gantry arms' usual elbow-up, wrist-down seed (as `skill::TrocarFeasibility::defaultSeed`).
-inline kinematics::ArmJoints<double> defaultSeed() {
-  kinematics::ArmJoints<double> q;
-  q.robot << 0.0, 0.6, 1.2, 0.0, 0.9, 0.0;
-  return q;
-}
-
-/// The direction of a port into the body (as the gantry example and the servo scene).
-inline Vector3d portDirection(const kinematics::Arm<double>& arm) {
-  Vector3d towards_base = arm.baseInWorld().translation() - arm.trocar().p_world_fulcrum;
-  towards_base.z() = 0;
-  return (-(0.45 * towards_base.normalized() + Vector3d(0, 0, 1))).normalized();
-}
-
-inline std::size_t armIndex(const kinematics::SystemConfig& c, const std::string& name) {
-  for (std::size_t i = 0; i < c.arms.size(); ++i)
-    if (c.arms[i].name == name) return i;
-  throw InvalidInput("arm '" + name + "'", "is not in the system");
-}
-
-// The tip pose with the wrist straight, the shaft from the fulcrum through p.
-inline core::Isometry3d straightTip(const kinematics::Arm<double>& arm, const Vector3d& p) {
-  const Vector3d z = (p - arm.trocar().p_world_fulcrum).normalized();
-  core::Isometry3d T = core::Isometry3d::Identity();
-  const Vector3d x = z.unitOrthogonal();
-  T.linear() << x, z.cross(x), z;
-  T.translation() = p;
-  return T;
-}
-
 /// (a) the teleoperated incision over the delayed link; appends its report, true when its checks pass.
 bool partA(const Options& o, std::string& report);
 /// (b) knot tying learned and executed on three arms.

@@ -47,12 +47,12 @@ bool partC(const Options& o, std::string& report) {
   }
   const auto& arm = scene.instrument();
   kinematics::ArmJoints<double> q0;
-  if (arm.solveStart(scene.straightTip(start), 0.0, defaultSeed(), q0) != Status::kOk) return false;
+  if (scene.solveStraight(start, q0) != Status::kOk) return false;
   std::printf("  part c: stereo servo to the laser dot through MXT ...\n");
   std::fflush(stdout);
-  PatientSideArm hw(q0);
+  PatientSideArm hw(scene.config().arm("left").robot, q0);
   // The fourth arm: the endoscope holds the camera still behind its own MXT link.
-  PatientSideArm endoscope(scene.endoscopeJoints());
+  PatientSideArm endoscope(scene.config().arms[scene.config().endoscopeIndex()].robot, scene.endoscopeJoints());
   double camera_drift = 0;
   const auto robots = [&](kinematics::ArmJoints<double>& q) {
     kinematics::ArmJoints<double> e = scene.endoscopeJoints();

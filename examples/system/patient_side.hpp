@@ -28,16 +28,19 @@ struct ArmRunStats {
 /// An arm on simulated hardware.
 class PatientSideArm {
  public:
+  /// @param robot the arm's model (`ArmConfig::robot`): the controller twin and the client's target
+  ///        checks both take its limits and rated speeds
   /// @param q0 the joints the arm starts at (docked at its port)
   /// @param cycle the MXT cycle [s]
-  explicit PatientSideArm(const kinematics::ArmJoints<double>& q0, double cycle = 7.11e-3)
-      : controller_(controllerOptions(q0, cycle)),
+  PatientSideArm(const kinematics::RobotModel& robot, const kinematics::ArmJoints<double>& q0,
+                 double cycle = 7.11e-3)
+      : controller_(controllerOptions(robot, q0, cycle)),
         coupling_(kinematics::Couplingd::makeDefault()),
         wrist_command_(coupling_, drivers::WristServoOptions{}),
         wrist_(coupling_, drivers::WristServoOptions{}),
         cycle_ms_(static_cast<int>(std::lround(cycle * 1e3))) {
     controller_.start();
-    drivers::MxtClientOptions co;
+    drivers::MxtClientOptions co = drivers::MxtClientOptions::forRobot(robot);
     co.port = controller_.port();
     co.cycle = cycle;
     co.reply_timeout = 0.05;  // unpaced on a shared machine: wait for the reply rather than miss it
@@ -99,9 +102,9 @@ class PatientSideArm {
   [[nodiscard]] const drivers::SimulatedMxtController& controller() const { return controller_; }
 
  private:
-  static drivers::SimulatedMxtOptions controllerOptions(const kinematics::ArmJoints<double>& q0,
-                                                        double cycle) {
-    drivers::SimulatedMxtOptions o;
+  static drivers::SimulatedMxtOptions controllerOptions(const kinematics::RobotModel& robot,
+                                                        const kinematics::ArmJoints<double>& q0, double cycle) {
+    drivers::SimulatedMxtOptions o = drivers::SimulatedMxtOptions::forRobot(robot);
     o.initial = q0.robot;
     o.cycle = cycle;
     o.fault_after = 2.0;  // the demo's threads may be descheduled on a loaded machine

@@ -81,15 +81,12 @@ class Scene {
   Scene()
       : config_(kinematics::SystemConfig::paperDefault()),
         endoscope_(config_.makeArm(config_.endoscopeIndex())),
-        instrument_(config_.makeArm(indexOf("left"))) {
-    // The endoscope looks along its port direction, 6 cm inside.
-    const Vector3d dir = portDirection(endoscope_);
-    Isometry3d T = Isometry3d::Identity();
-    T.linear() << dir.unitOrthogonal(), dir.cross(dir.unitOrthogonal()), dir;
-    T.translation() = endoscope_.trocar().p_world_fulcrum + 0.06 * dir;
-    kinematics::ArmJoints<double> seed;
-    seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
-    if (endoscope_.solve(T, 0.0, seed, q_endoscope_) != Status::kOk)
+        instrument_(config_.makeArm("left")) {
+    // The endoscope looks along its port axis, 6 cm inside.
+    const Vector3d dir = config_.arms[config_.endoscopeIndex()].port_axis;
+    Isometry3d T;
+    if (endoscope_.trocar().straightTip(endoscope_.trocar().p_world_fulcrum + 0.06 * dir, T) != Status::kOk ||
+        endoscope_.solve(T, 0.0, config_.arms[config_.endoscopeIndex()].home, q_endoscope_) != Status::kOk)
       throw InvalidInput("Scene", "endoscope pose unreachable");
     // Left camera in the endoscope tip frame: half a baseline to the side, looking along the shaft.
     T_tip_camera_ = Isometry3d::Identity();
@@ -107,8 +104,11 @@ class Scene {
 
   static constexpr double kBaseline = 0.0055;  ///< stereo baseline [m]
 
+  const kinematics::SystemConfig& config() const { return config_; }
   const kinematics::Arm<double>& endoscope() const { return endoscope_; }
   const kinematics::Arm<double>& instrument() const { return instrument_; }
+  /// The instrument arm's home joints (the seed a run starts from).
+  const kinematics::ArmJoints<double>& instrumentHome() const { return config_.arm("left").home; }
   const kinematics::ArmJoints<double>& endoscopeJoints() const { return q_endoscope_; }
   const Isometry3d& tipToCamera() const { return T_tip_camera_; }
   const Isometry3d& cameraInWorld() const { return T_world_camera_; }
@@ -120,31 +120,17 @@ class Scene {
   /// A point in the camera frame at (x, y, z) → world.
   Vector3d cameraToWorld(const Vector3d& p) const { return T_world_camera_ * p; }
 
-  /// Instrument tip pose with the wrist straight, the tip at p_world (shaft from the fulcrum).
-  Isometry3d straightTip(const Vector3d& p_world) const {
-    const Vector3d z = (p_world - instrument_.trocar().p_world_fulcrum).normalized();
-    Isometry3d T = Isometry3d::Identity();
-    const Vector3d x = z.unitOrthogonal();
-    T.linear() << x, z.cross(x), z;
-    T.translation() = p_world;
-    return T;
-  }
-
-  /// The direction of a port, into the body (as the gantry example).
-  static Vector3d portDirection(const kinematics::Arm<double>& arm) {
-    Vector3d towards_base = arm.baseInWorld().translation() - arm.trocar().p_world_fulcrum;
-    towards_base.z() = 0;
-    return (-(0.45 * towards_base.normalized() + Vector3d(0, 0, 1))).normalized();
+  /// The instrument's joints with the wrist straight and the tip at `p_world`, from the instrument
+  /// arm's home (`Arm::solveStart`), or from `seed` when given (`Arm::solve`).
+  /// @return the solver's status (`Trocar::straightTip`'s for a tip at the fulcrum)
+  Status solveStraight(const Vector3d& p_world, kinematics::ArmJoints<double>& q,
+                       const kinematics::ArmJoints<double>* seed = nullptr) const {
+    Isometry3d T;
+    if (const Status s = instrument_.trocar().straightTip(p_world, T); s != Status::kOk) return s;
+    return seed == nullptr ? instrument_.solveStart(T, 0.0, instrumentHome(), q) : instrument_.solve(T, 0.0, *seed, q);
   }
 
  private:
-  std::size_t indexOf(const char* name) const {
-    for (std::size_t i = 0; i < config_.arms.size(); ++i) {
-      if (config_.arms[i].name == name) return i;
-    }
-    throw InvalidInput("Scene", "no arm named " + std::string(name));
-  }
-
   kinematics::SystemConfig config_;
   kinematics::Arm<double> endoscope_;
   kinematics::Arm<double> instrument_;
@@ -207,9 +193,7 @@ RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& ta
   const Vector3d deflection = em.deflection * Vector3d(n(rng), n(rng), 0).normalized();
   const kinematics::Arm<double>& arm = scene.instrument();
   kinematics::ArmJoints<double> q;
-  kinematics::ArmJoints<double> seed;
-  seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
-  if ((out.failure = arm.solveStart(scene.straightTip(start), 0.0, seed, q)) != Status::kOk) return out;
+  if ((out.failure = scene.solveStraight(start, q)) != Status::kOk) return out;
 
   vision::SwitchingServo<double> servo(model, ls.servo);
   vision::SwitchingOptions<double> shadow_options = ls.servo;
@@ -283,21 +267,9 @@ RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& ta
     for (int j = 0; j < substeps; ++j) {
       vision::InstrumentCommand<double> c;
       if ((out.failure = chain.command(q, v_cam, vision::RollRate::kHeld, c)) != Status::kOk) return out;
-      Isometry3d T_tip;
-      (void)arm.forward(q, T_tip);
-      const Vector3d f = arm.trocar().p_world_fulcrum;
-      const Vector3d w = c.tip_twist.tail<3>();
-      const Eigen::Matrix3d R = w.norm() > 0
-                                    ? Eigen::AngleAxisd(w.norm() * dt, w.normalized()).toRotationMatrix()
-                                    : Eigen::Matrix3d::Identity();
-      Isometry3d T_next = T_tip;
-      T_next.linear() = R * T_tip.linear();
-      Isometry3d T_mount;
-      (void)arm.mountPose(q, T_mount);
-      const Vector3d z_shaft = R * T_mount.linear().col(2);
-      T_next.translation() = f + R * (T_tip.translation() - f) + c.rates.insertion * dt * z_shaft;
       kinematics::ArmJoints<double> next;
-      if ((out.failure = arm.solve(T_next, q.instrument(3), q, next)) != Status::kOk) return out;
+      const Vector3d w = c.tip_twist.tail<3>();
+      if ((out.failure = arm.integrate(q, w, c.rates.insertion, dt, next)) != Status::kOk) return out;
       q = next;
       q_measured = q;
       if ((out.failure = robot(q_measured)) != Status::kOk) return out;
@@ -331,11 +303,9 @@ bool drawTask(const Scene& scene, Rng& rng, Vector3d& start, Vector3d& target, i
     if ((sc - tc).norm() < 0.025) continue;  // a PBVS phase first (the switch is at 15 mm)
     target = scene.cameraToWorld(tc);
     start = scene.cameraToWorld(sc);
-    kinematics::ArmJoints<double> seed, q;
-    seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
-    if (scene.instrument().solveStart(scene.straightTip(start), 0.0, seed, q) != Status::kOk) continue;
-    kinematics::ArmJoints<double> q2;
-    if (scene.instrument().solve(scene.straightTip(target), 0.0, q, q2) != Status::kOk) continue;
+    kinematics::ArmJoints<double> q, q2;
+    if (scene.solveStraight(start, q) != Status::kOk) continue;
+    if (scene.solveStraight(target, q2, &q) != Status::kOk) continue;
     Vector2d px;
     const Vector3d tcam = scene.cameraInWorld().inverse() * target;
     if (scene.trueRig().left.project(tcam, px) != Status::kOk) continue;

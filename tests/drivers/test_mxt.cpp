@@ -68,6 +68,30 @@ Bytes goldenPoseMove() {
   return b;
 }
 
+TEST(MxtOptions, ClientAndTwinAreMadeFromTheArmsRobotModel) {
+  // One robot model: a calibrated arm's limits and speeds reach the client's target checks and the
+  // simulated controller, its geometry and home the twin (issue 18).
+  kinematics::RobotModel m = kinematics::robotModel("rv6sl");
+  m.limits.upper(2) = 2.0;
+  m.rated_speed(4) = 1.5;
+  m.geometry.c3 = 0.43;
+  const MxtClientOptions c = MxtClientOptions::forRobot(m);
+  EXPECT_EQ(c.limits.upper, m.limits.upper);
+  EXPECT_EQ(c.limits.lower, m.limits.lower);
+  EXPECT_EQ(c.max_speed, m.rated_speed);
+  const SimulatedMxtOptions s = SimulatedMxtOptions::forRobot(m);
+  EXPECT_EQ(s.limits.upper, m.limits.upper);
+  EXPECT_EQ(s.max_speed, m.rated_speed);
+  EXPECT_EQ(s.arm.c3, 0.43);
+  EXPECT_EQ(s.initial, m.home);
+  // The defaults are the RV-6SL model's.
+  const kinematics::RobotModel rv = kinematics::robotModel("rv6sl");
+  EXPECT_EQ(MxtClientOptions{}.max_speed, rv.rated_speed);
+  EXPECT_EQ(MxtClientOptions{}.limits.upper, rv.limits.upper);
+  EXPECT_EQ(SimulatedMxtOptions{}.initial, rv.home);
+  EXPECT_EQ(mxtHome(), rv.home);
+}
+
 TEST(MxtCodec, GoldenJointPacketRoundTripsByteExact) {
   MxtPacket p;
   p.command = 1;

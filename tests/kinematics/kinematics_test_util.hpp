@@ -18,12 +18,12 @@ struct NamedRobot {
 };
 
 inline std::vector<NamedRobot> allRobots() {
-  return {{"rv6sl", makeRv6sl<double>(), makeRv6slLimits<double>()},
-          {"rv6s", makeRv6s<double>(), makeRv6slLimits<double>()},
-          {"irb2400", makeIrb2400<double>(), makeGenericLimits<double>()},
-          {"kr6r700", makeKr6R700<double>(), makeGenericLimits<double>()},
-          {"tx40", makeTx40<double>(), makeGenericLimits<double>()},
-          {"r2000ib", makeR2000ib<double>(), makeGenericLimits<double>()}};
+  std::vector<NamedRobot> out;
+  for (std::string_view name : kKnownRobots) {
+    const RobotModel m = robotModel(name);
+    out.push_back({m.name, m.geometry, m.limits});
+  }
+  return out;
 }
 
 template <class Scalar, int N>

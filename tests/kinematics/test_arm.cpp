@@ -1,6 +1,7 @@
 // Trocar-constrained arm: solve → forward round trips with zero fulcrum error, minimum depth, 1 kHz
 // paths without branch switches, the tip Jacobian and the trocar velocity map against finite
 // differences, the roll rules, bad input, no allocation.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -30,23 +31,14 @@ Isometry3<double> tipPose(const Arm<double>& a, const Eigen::Vector3d& dir, doub
   return T_world_mount * f.T_mount_tip;
 }
 
-// The direction from the arm's side of the gantry down through its port.
-Eigen::Vector3d nominalDirection(const Arm<double>& a) {
-  Eigen::Vector3d towards_base = a.baseInWorld().translation() - a.trocar().p_world_fulcrum;
-  towards_base.z() = 0;
-  return (-(0.45 * towards_base.normalized() + Eigen::Vector3d(0, 0, 1.0))).normalized();
-}
-
 class ArmTest : public ::testing::Test {
  protected:
   ArmTest() : config_(SystemConfig::paperDefault()), arm_(config_.makeArm(0)) {}
 
   ArmJoints<double> nominalSeed() const {
     // Solve a nominal pose from a neutral seed (elbow up, wrist down for an inverted arm).
-    ArmJoints<double> seed;
-    seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
     ArmJoints<double> out;
-    const Status s = arm_.solve(tipPose(arm_, nominalDirection(arm_), 0.08, 0, 0, 0), 0.3, seed, out);
+    const Status s = arm_.solve(tipPose(arm_, config_.arms[0].port_axis, 0.08, 0, 0, 0), 0.3, config_.arms[0].home, out);
     EXPECT_EQ(s, Status::kOk) << toString(s);
     return out;
   }
@@ -63,7 +55,7 @@ TEST_F(ArmTest, SolveForwardRoundTripWithZeroFulcrumError) {
   std::size_t ok = 0;
   double worst_fulcrum = 0, worst_p = 0, worst_r = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d dir = (nominalDirection(arm_) + 0.3 * Eigen::Vector3d(u(rng), u(rng), u(rng))).normalized();
+    const Eigen::Vector3d dir = (config_.arms[0].port_axis + 0.3 * Eigen::Vector3d(u(rng), u(rng), u(rng))).normalized();
     const Isometry3<double> target = tipPose(arm_, dir, 0.08 + 0.05 * u(rng), 0.8 * u(rng), 0.6 * u(rng), 0.6 * u(rng));
     ArmJoints<double> q;
     const Status s = arm_.solve(target, 0.3, seed, q);
@@ -93,10 +85,8 @@ TEST_F(ArmTest, SolveForwardRoundTripWithZeroFulcrumError) {
 TEST_F(ArmTest, EveryArmOfTheDefaultLayoutReachesItsPort) {
   for (std::size_t i = 0; i < config_.arms.size(); ++i) {
     const Arm<double> a = config_.makeArm(i);
-    ArmJoints<double> seed;
-    seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
     ArmJoints<double> out;
-    const Status s = a.solve(tipPose(a, nominalDirection(a), 0.08, 0, 0, 0), 0.0, seed, out);
+    const Status s = a.solve(tipPose(a, config_.arms[i].port_axis, 0.08, 0, 0, 0), 0.0, config_.arms[i].home, out);
     EXPECT_EQ(s, Status::kOk) << config_.arms[i].name << ": " << toString(s);
   }
 }
@@ -105,19 +95,19 @@ TEST_F(ArmTest, RefusesTargetsTooCloseToTheFulcrum) {
   const ArmJoints<double> seed = nominalSeed();
   ArmJoints<double> out;
   out.robot.setConstant(5.0);
-  const Isometry3<double> shallow = tipPose(arm_, nominalDirection(arm_), 0.005, 0, 0, 0);
+  const Isometry3<double> shallow = tipPose(arm_, config_.arms[0].port_axis, 0.005, 0, 0, 0);
   EXPECT_EQ(arm_.solve(shallow, 0.3, seed, out), Status::kTooCloseToFulcrum);
   EXPECT_EQ(out.robot, JointVector<double>::Constant(5.0)) << "outputs untouched";
-  const Isometry3<double> too_deep = tipPose(arm_, nominalDirection(arm_), 0.44, 0, 0, 0);
+  const Isometry3<double> too_deep = tipPose(arm_, config_.arms[0].port_axis, 0.44, 0, 0, 0);
   EXPECT_EQ(arm_.solve(too_deep, 0.3, seed, out), Status::kUnreachable);
-  EXPECT_EQ(arm_.solve(tipPose(arm_, nominalDirection(arm_), 0.08, 0, 0, 0), 2.0, seed, out),
+  EXPECT_EQ(arm_.solve(tipPose(arm_, config_.arms[0].port_axis, 0.08, 0, 0, 0), 2.0, seed, out),
             Status::kNoSolutionInLimits)
       << "jaw beyond its limit";
 }
 
 TEST_F(ArmTest, NonFiniteInputGivesStatus) {
   const ArmJoints<double> seed = nominalSeed();
-  Isometry3<double> target = tipPose(arm_, nominalDirection(arm_), 0.08, 0, 0, 0);
+  Isometry3<double> target = tipPose(arm_, config_.arms[0].port_axis, 0.08, 0, 0, 0);
   ArmJoints<double> out;
   EXPECT_EQ(arm_.solve(target, std::nan(""), seed, out), Status::kNonFiniteInput);
   ArmJoints<double> bad_seed = seed;
@@ -134,7 +124,7 @@ TEST_F(ArmTest, NonFiniteInputGivesStatus) {
 // 1 kHz paths: joints move by a bounded step per cycle and the branch never changes.
 TEST_F(ArmTest, OneKilohertzPathsStayOnOneBranchWithBoundedSteps) {
   const ArmJoints<double> start = nominalSeed();
-  const Eigen::Vector3d dir0 = nominalDirection(arm_);
+  const Eigen::Vector3d dir0 = config_.arms[0].port_axis;
   const Eigen::Vector3d ex = dir0.unitOrthogonal(), ey = dir0.cross(ex);
   struct Path {
     const char* name;
@@ -182,7 +172,7 @@ TEST_F(ArmTest, MaxJointStepRefusesABranchSwitch) {
   const Arm<double> strict = config_.makeArm(0, options);
   ArmJoints<double> seed = nominalSeed();
   ArmJoints<double> out;
-  const Isometry3<double> target = tipPose(arm_, nominalDirection(arm_), 0.08, 0, 0, 0);
+  const Isometry3<double> target = tipPose(arm_, config_.arms[0].port_axis, 0.08, 0, 0, 0);
   EXPECT_EQ(strict.solve(target, 0.3, seed, out), Status::kOk);
   seed.robot(3) += 1.0;  // a seed far from the solution
   EXPECT_EQ(strict.solve(target, 0.3, seed, out), Status::kStepTooLarge);
@@ -192,13 +182,12 @@ TEST_F(ArmTest, SolveStartReachesThePoseWithAWiderMarginAndNoStepCheck) {
   ArmOptions<double> options;
   options.max_joint_step = 0.05;
   const Arm<double> strict = config_.makeArm(0, options);
-  ArmJoints<double> seed;
-  seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
+  const ArmJoints<double> seed = config_.arms[0].home;
   std::mt19937_64 rng(fulcrum::test::kSeed + 510);
   std::uniform_real_distribution<double> u(-1, 1);
   int solved = 0;
   for (int t = 0; t < 200; ++t) {
-    const Eigen::Vector3d dir = nominalDirection(arm_) + 0.3 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d dir = config_.arms[0].port_axis + 0.3 * Eigen::Vector3d(u(rng), u(rng), u(rng));
     const Isometry3<double> target = tipPose(arm_, dir, 0.06 + 0.04 * u(rng), u(rng), 0.5 * u(rng), 0.5 * u(rng));
     ArmJoints<double> start, near;
     ArmSolveInfo<double> info;
@@ -225,7 +214,7 @@ TEST_F(ArmTest, ShareRollKeepsJ6AndRollNearMidRange) {
   const Arm<double> sharing = config_.makeArm(0, share);
   ArmJoints<double> seed = nominalSeed();
   seed.instrument(0) = 2.0;  // held roll far from mid-range
-  const Isometry3<double> target = tipPose(arm_, nominalDirection(arm_), 0.08, 0.5, 0.1, 0.2);
+  const Isometry3<double> target = tipPose(arm_, config_.arms[0].port_axis, 0.08, 0.5, 0.1, 0.2);
   ArmJoints<double> hold, shared;
   ASSERT_EQ(arm_.solve(target, 0.3, seed, hold), Status::kOk);
   ASSERT_EQ(sharing.solve(target, 0.3, seed, shared), Status::kOk);
@@ -321,7 +310,7 @@ TEST_F(ArmTest, ConstructionRejectsAMountOffTheFlangeAxis) {
 
 TEST_F(ArmTest, LoopFunctionsDoNotAllocate) {
   const ArmJoints<double> seed = nominalSeed();
-  const Isometry3<double> target = tipPose(arm_, nominalDirection(arm_), 0.09, 0.1, 0.1, 0.1);
+  const Isometry3<double> target = tipPose(arm_, config_.arms[0].port_axis, 0.09, 0.1, 0.1, 0.1);
   ArmJoints<double> out;
   Isometry3<double> T;
   Arm<double>::Jacobian J;
@@ -334,7 +323,78 @@ TEST_F(ArmTest, LoopFunctionsDoNotAllocate) {
     (void)arm_.jacobian(out, J);
     (void)arm_.fulcrumError(out, e);
     (void)arm_.trocarRatesAt(out, Eigen::Vector3d(0.001, 0, 0), r);
+    (void)arm_.integrate(seed, Eigen::Vector3d(0.01, 0.02, 0), 0.001, 1e-3, out);
+    (void)arm_.trocar().straightTip(Eigen::Vector3d(0.01, 0.02, -0.05), T);
   });
+}
+
+TEST(Trocar, StraightTipLooksFromTheFulcrumThroughThePoint) {
+  Trocar<double> t;
+  t.p_world_fulcrum << 0.1, -0.2, 0.05;
+  const Eigen::Vector3d p(0.13, -0.16, -0.03);
+  Isometry3<double> T;
+  ASSERT_EQ(t.straightTip(p, T), Status::kOk);
+  EXPECT_EQ(T.translation(), p);
+  const Eigen::Matrix3d R = T.linear();
+  EXPECT_LE((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_NEAR(R.determinant(), 1.0, 1e-15);
+  EXPECT_LE((R.col(2) - (p - t.p_world_fulcrum).normalized()).norm(), 1e-16);
+  // The shaft line through the tip passes through the fulcrum: a wrist-straight instrument fits.
+  EXPECT_LE((t.p_world_fulcrum - p).cross(R.col(2)).norm(), 1e-16);
+  Isometry3<double> untouched = Isometry3<double>::Identity();
+  untouched.translation() << 7, 7, 7;
+  const Isometry3<double> before = untouched;
+  EXPECT_EQ(t.straightTip(t.p_world_fulcrum, untouched), Status::kTooCloseToFulcrum);
+  EXPECT_EQ(t.straightTip(Eigen::Vector3d(0, std::nan(""), 0), untouched), Status::kNonFiniteInput);
+  t.p_world_fulcrum.x() = INFINITY;
+  EXPECT_EQ(t.straightTip(p, untouched), Status::kNonFiniteInput);
+  EXPECT_EQ(untouched.matrix(), before.matrix());
+}
+
+TEST_F(ArmTest, IntegrateMovesTheTipAsTheRatesSayAndKeepsTheFulcrum) {
+  const ArmJoints<double> q0 = nominalSeed();
+  Isometry3<double> T0, T1, T_mount;
+  ASSERT_EQ(arm_.forward(q0, T0), Status::kOk);
+  ASSERT_EQ(arm_.mountPose(q0, T_mount), Status::kOk);
+  const Eigen::Vector3d f = arm_.trocar().p_world_fulcrum, z = T_mount.linear().col(2);
+  const Eigen::Vector3d w(0.03, -0.05, 0.02);
+  const double insertion = 0.004;
+  // First order: v_tip = ω × (p − f) + ḋ z, for small steps (error O(dt²)).
+  for (double dt : {1e-3, 1e-4}) {
+    ArmJoints<double> q1;
+    ASSERT_EQ(arm_.integrate(q0, w, insertion, dt, q1), Status::kOk);
+    ASSERT_EQ(arm_.forward(q1, T1), Status::kOk);
+    const Eigen::Vector3d v = w.cross(T0.translation() - f) + insertion * z;
+    const Eigen::Vector3d moved = T1.translation() - T0.translation();
+    EXPECT_LE((moved - v * dt).norm(), 5.0 * dt * dt * (w.norm() * v.norm() + w.squaredNorm())) << dt;
+    // The tip frame turns by ω dt.
+    const Eigen::AngleAxisd turn(T1.linear() * T0.linear().transpose());
+    EXPECT_LE((turn.angle() * turn.axis() - w * dt).norm(), 1e-12) << dt;
+    EXPECT_EQ(q1.instrument(3), q0.instrument(3));  // the jaw is held
+  }
+  // A second of 1 kHz steps: the shaft stays through the fulcrum.
+  ArmJoints<double> q = q0;
+  double worst = 0;
+  for (int k = 0; k < 1000; ++k) {
+    ArmJoints<double> next;
+    ASSERT_EQ(arm_.integrate(q, w, insertion * std::cos(0.01 * k), 1e-3, next), Status::kOk) << k;
+    q = next;
+    double e = 1;
+    ASSERT_EQ(arm_.fulcrumError(q, e), Status::kOk);
+    worst = std::max(worst, e);
+  }
+  EXPECT_LE(worst, 1e-12);
+  // No motion: the same joints.
+  ArmJoints<double> same;
+  ASSERT_EQ(arm_.integrate(q0, Eigen::Vector3d::Zero(), 0.0, 1e-3, same), Status::kOk);
+  EXPECT_LE((same.robot - q0.robot).cwiseAbs().maxCoeff(), 1e-9);
+  // Refusals leave the output untouched.
+  ArmJoints<double> out = q0;
+  EXPECT_EQ(arm_.integrate(q0, Eigen::Vector3d(0, std::nan(""), 0), 0.0, 1e-3, out), Status::kNonFiniteInput);
+  EXPECT_EQ(arm_.integrate(q0, w, INFINITY, 1e-3, out), Status::kNonFiniteInput);
+  EXPECT_EQ(arm_.integrate(q0, w, 0.0, -1e-3, out), Status::kInvalidArgument);
+  EXPECT_EQ(arm_.integrate(q0, w, 10.0, 1.0, out), Status::kUnreachable);  // 10 m deeper
+  EXPECT_EQ(out.robot, q0.robot);
 }
 
 }  // namespace

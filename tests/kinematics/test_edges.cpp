@@ -16,6 +16,7 @@
 #include "fulcrum/kinematics/opw.hpp"
 #include "fulcrum/kinematics/robots.hpp"
 #include "fulcrum/kinematics/serial_chain.hpp"
+#include "fulcrum/kinematics/system_config.hpp"
 #include "fulcrum/kinematics/trocar.hpp"
 #include "kinematics_test_util.hpp"
 
@@ -199,7 +200,7 @@ TEST(KinematicsEdges, WidestMarginStartsAwayFromLimitsAndSingularities) {
   const auto limits = makeRv6slLimits<double>();
   const JointVector<double> q_near_limit =
       (JointVector<double>() << 0.342, -0.326, 1.834, -2.735, 1.380, 0.279).finished();
-  const JointVector<double> home = (JointVector<double>() << 0.0, 0.6, 1.2, 0.0, 0.9, 0.0).finished();
+  const JointVector<double> home = gantrySeed().robot;
   Isometry3d T;
   OpwSolutions<double> sol;
   ASSERT_EQ(forward(p, q_near_limit, T), Status::kOk);

@@ -1,8 +1,12 @@
 // System configuration: the default layout, JSON round trip, and errors that name the item.
+#include <cmath>
 #include <fstream>
+#include <functional>
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
 
 #include "fulcrum/kinematics/system_config.hpp"
 
@@ -84,7 +88,7 @@ TEST(SystemConfig, HostileFilesAreInvalidInputNamingFileLineAndField) {
     EXPECT_NE(m.find(expect), std::string::npos) << "'" << m << "' lacks '" << expect << "'";
   };
   expectMessage("\"left\"", "5", "arms[0].name");
-  expectMessage("\"rv6sl\"", "7", "arms[0].robot: expected a string");
+  expectMessage("\"rv6sl\"", "7", "arms[0].robot: expected a robot name or an object with its numbers");
   expectMessage("\"rv6sl\"", "\"" + std::string(5000, 'r') + "\"", "unknown robot 'rrrrrrrr");
   expectMessage("\"version\": 1", "\"version\": 4294967297", "version");
   expectMessage("\"fulcrum\": [", "\"fulcrum\": [1e400, ", "number out of range");
@@ -93,6 +97,160 @@ TEST(SystemConfig, HostileFilesAreInvalidInputNamingFileLineAndField) {
   expectMessage("\"tool\": \"instrument\"", "\"tool\": \"endoscope\"", "a second endoscope arm");
   const std::string m = messageOf(good);
   EXPECT_EQ(m, "");
+}
+
+TEST(SystemConfig, DefaultEqualsTheShippedFile) {
+  // One gantry: the built-in layout and examples/config/four_arm_gantry.json describe the same arms
+  // (the file's yaw angles are decimal degrees, so the bases agree to rounding, the rest exactly).
+  const SystemConfig d = SystemConfig::paperDefault();
+  const SystemConfig f = loadSystemConfig(FULCRUM_SOURCE_DIR "/examples/config/four_arm_gantry.json");
+  ASSERT_EQ(f.arms.size(), d.arms.size());
+  for (std::size_t i = 0; i < d.arms.size(); ++i) {
+    const ArmConfig &a = d.arms[i], &b = f.arms[i];
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.tool, b.tool);
+    EXPECT_TRUE(a.robot.sameNumbers(b.robot)) << a.name;
+    EXPECT_LE((a.T_world_base.matrix() - b.T_world_base.matrix()).cwiseAbs().maxCoeff(), 1e-15) << a.name;
+    EXPECT_EQ(a.T_flange_mount.matrix(), b.T_flange_mount.matrix()) << a.name;
+    EXPECT_EQ(a.instrument.shaft_length, b.instrument.shaft_length) << a.name;
+    EXPECT_EQ(a.instrument.pitch_to_yaw, b.instrument.pitch_to_yaw) << a.name;
+    EXPECT_EQ(a.instrument.yaw_to_tip, b.instrument.yaw_to_tip) << a.name;
+    EXPECT_EQ(a.instrument.limits.lower, b.instrument.limits.lower) << a.name;
+    EXPECT_EQ(a.instrument.limits.upper, b.instrument.limits.upper) << a.name;
+    EXPECT_EQ(a.trocar.p_world_fulcrum, b.trocar.p_world_fulcrum) << a.name;
+    EXPECT_EQ(a.trocar.min_depth, b.trocar.min_depth) << a.name;
+    EXPECT_EQ(a.trocar.min_outside, b.trocar.min_outside) << a.name;
+    EXPECT_LE((a.port_axis - b.port_axis).norm(), 1e-15) << a.name;
+    EXPECT_EQ(a.home.robot, b.home.robot) << a.name;
+    EXPECT_EQ(a.home.instrument, b.home.instrument) << a.name;
+  }
+}
+
+TEST(SystemConfig, PortAxesPointDownAndAwayFromTheirBase) {
+  // The default axis: unit, atan(0.45) from straight down, its horizontal part pointing away from
+  // the base (the tool reaches across the body), and the arm reaches along it.
+  const SystemConfig c = SystemConfig::paperDefault();
+  for (const ArmConfig& a : c.arms) {
+    const Eigen::Vector3d& u = a.port_axis;
+    EXPECT_NEAR(u.norm(), 1.0, 1e-15) << a.name;
+    EXPECT_NEAR(std::acos(-u.z()), std::atan(0.45), 1e-12) << a.name;
+    Eigen::Vector3d to_base = a.T_world_base.translation() - a.trocar.p_world_fulcrum;
+    to_base.z() = 0;
+    EXPECT_NEAR(u.head<2>().normalized().dot(to_base.head<2>().normalized()), -1.0, 1e-12) << a.name;
+    const Arm<double> arm = c.makeArm(a.name);
+    Isometry3<double> T;
+    ASSERT_EQ(arm.trocar().straightTip(a.trocar.p_world_fulcrum + 0.08 * u, T), Status::kOk);
+    ArmJoints<double> q;
+    EXPECT_EQ(arm.solve(T, 0.0, a.home, q), Status::kOk) << a.name;
+  }
+  EXPECT_THROW((void)nominalPortAxis(Isometry3<double>(Eigen::Translation3d(0.1, 0.2, 1.2)),
+                                     Eigen::Vector3d(0.1, 0.2, 0.0)),
+               InvalidInput);
+}
+
+TEST(SystemConfig, ArmsByName) {
+  const SystemConfig c = SystemConfig::paperDefault();
+  EXPECT_EQ(c.indexOf("endoscope"), c.endoscopeIndex());
+  EXPECT_EQ(&c.arm("right"), &c.arms[1]);
+  EXPECT_EQ(c.makeArm("assist").trocar().p_world_fulcrum, c.arms[3].trocar.p_world_fulcrum);
+  try {
+    (void)c.arm("fifth");
+    ADD_FAILURE() << "no throw";
+  } catch (const InvalidInput& e) {
+    EXPECT_EQ(std::string(e.what()), "arm 'fifth': is not in the system");
+  }
+}
+
+TEST(SystemConfig, ACalibratedRobotHomeAndAxisRoundTripExactly) {
+  SystemConfig c = SystemConfig::paperDefault();
+  RobotModel calibrated = robotModel("rv6sl");
+  calibrated.name = "rv6sl-serial-1234";
+  calibrated.geometry.c2 += 1.25e-4;  // a measured upper arm
+  calibrated.geometry.offsets[1] = 3e-4;
+  calibrated.limits.upper(3) = 2.5;
+  calibrated.rated_speed(5) = 10.0;
+  calibrated.provenance = "laser-tracker calibration";
+  c.arms[0].robot = calibrated;
+  c.arms[1].home.robot(3) = 0.25;
+  c.arms[2].port_axis = Eigen::Vector3d(0.1, -0.2, -1.0).normalized();
+  const std::string text = toJson(c);
+  EXPECT_NE(text.find("rv6sl-serial-1234"), std::string::npos);
+  const SystemConfig back = parseSystemConfig(text, "calibrated.json");
+  EXPECT_TRUE(back.arms[0].robot.sameNumbers(calibrated));
+  EXPECT_EQ(back.arms[0].robot.provenance, "laser-tracker calibration");
+  EXPECT_TRUE(back.arms[1].robot.sameNumbers(robotModel("rv6sl")));  // written as its name
+  EXPECT_EQ(back.arms[1].home.robot, c.arms[1].home.robot);
+  EXPECT_LE((back.arms[2].port_axis - c.arms[2].port_axis).norm(), 1e-15);
+  EXPECT_EQ(back.makeArm(0).robot().c2, calibrated.geometry.c2);
+  EXPECT_EQ(back.makeArm(0).limits().upper(3), 2.5);
+}
+
+TEST(SystemConfig, RobotObjectsHomesAndAxesAreChecked) {
+  SystemConfig c = SystemConfig::paperDefault();
+  RobotModel m = robotModel("rv6sl");
+  m.name = "custom";
+  c.arms[0].robot = m;
+  const nlohmann::json good = nlohmann::json::parse(toJson(c));
+  ASSERT_EQ(messageOf(good.dump()), "");
+  const auto expectMessage = [&](const std::function<void(nlohmann::json&)>& change, const std::string& expect) {
+    nlohmann::json j = good;
+    change(j["arms"][0]);
+    const std::string msg = messageOf(j.dump(1));
+    EXPECT_EQ(msg.rfind("gantry.json:", 0), 0U) << msg;
+    EXPECT_NE(msg.find(expect), std::string::npos) << "'" << msg << "' lacks '" << expect << "'";
+  };
+  expectMessage([](nlohmann::json& a) { a["robot"]["c2"] = -0.38; }, "arms[0].robot: RobotModel 'custom' geometry");
+  expectMessage([](nlohmann::json& a) { a["robot"].erase("c2"); }, "arms[0].robot.c2: missing");
+  expectMessage([](nlohmann::json& a) { a["robot"]["rated_speed"][2] = 0.0; }, "rated_speed J3");
+  expectMessage([](nlohmann::json& a) { a["robot"]["signs"].push_back(1.0); },
+                "arms[0].robot.signs: expected an array of 6");
+  expectMessage([](nlohmann::json& a) { a["robot"]["signs"][0] = 2.0; }, "sign must be +1 or -1");
+  expectMessage([](nlohmann::json& a) { a["robot"]["home"][0] = 9.0; }, "home J1");
+  expectMessage([](nlohmann::json& a) { a["home"][1] = 9.6; }, "arms[0].home: outside the robot's joint limits");
+  expectMessage([](nlohmann::json& a) { a["home"][0] = "a"; }, "arms[0].home[0]: expected a number");
+  expectMessage([](nlohmann::json& a) { a["trocar"]["axis"].push_back(0.5); }, "arms[0].trocar.axis: expected an array of 3");
+  expectMessage([](nlohmann::json& a) { a["trocar"]["axis"] = {0.1, 0.0, -1.0}; },
+                "arms[0].trocar.axis: must be a unit vector");
+  // Without an axis the default one: the file need not repeat it.
+  nlohmann::json j = good;
+  j["arms"][1]["trocar"].erase("axis");
+  const SystemConfig no_axis = parseSystemConfig(j.dump(), "gantry.json");
+  EXPECT_EQ(no_axis.arms[1].port_axis, nominalPortAxis(no_axis.arms[1].T_world_base, no_axis.arms[1].trocar.p_world_fulcrum));
+}
+
+TEST(RobotModel, EveryKnownNameIsValidAndUnknownOnesAreListed) {
+  for (std::string_view name : kKnownRobots) {
+    const RobotModel m = robotModel(name);
+    EXPECT_EQ(m.name, name);
+    EXPECT_NO_THROW(validate(m)) << name;
+    EXPECT_FALSE(m.provenance.empty()) << name;
+    EXPECT_TRUE(m.sameNumbers(robotModel(name)));
+  }
+  const RobotModel rv = robotModel("rv6sl");
+  EXPECT_EQ(rv.home(2), M_PI / 2);
+  EXPECT_EQ(rv.home(4), M_PI / 2);
+  EXPECT_NEAR(rv.rated_speed(0), 401 * M_PI / 180, 1e-15);
+  try {
+    (void)robotModel("ur5");
+    ADD_FAILURE() << "no throw";
+  } catch (const InvalidInput& e) {
+    EXPECT_EQ(std::string(e.what()), "robot 'ur5': unknown robot (known: rv6sl, rv6s, irb2400, kr6r700, tx40, r2000ib)");
+  }
+  RobotModel bad = rv;
+  bad.rated_speed(1) = std::nan("");
+  EXPECT_THROW(validate(bad), InvalidInput);
+  bad = rv;
+  bad.home(0) = 4.0;  // beyond ±170°
+  EXPECT_THROW(validate(bad), InvalidInput);
+  bad = rv;
+  bad.limits.lower(2) = bad.limits.upper(2);
+  EXPECT_THROW(validate(bad), InvalidInput);
+  bad = rv;
+  bad.name.clear();
+  EXPECT_THROW(validate(bad), InvalidInput);
+  bad = rv;
+  bad.geometry.c4 = -1;
+  EXPECT_THROW(validate(bad), InvalidInput);
 }
 
 }  // namespace

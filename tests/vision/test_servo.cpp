@@ -214,12 +214,10 @@ struct Gantry {
   kinematics::Armd left = config.makeArm(0);
   kinematics::ArmJointsd q_endo, q;
   Gantry() {
-    kinematics::ArmJointsd seed;
-    seed.robot << 0, 0.6, 1.2, 0, 0.9, 0;
-    Isometry3d T = Isometry3d::Identity();
+    const kinematics::ArmJointsd seed = config.arms[0].home;
+    Isometry3d T;
     const Vector3d dir = (endoscope.trocar().p_world_fulcrum - endoscope.baseInWorld().translation()).normalized();
-    T.linear() << dir.unitOrthogonal(), dir.cross(dir.unitOrthogonal()), dir;
-    T.translation() = endoscope.trocar().p_world_fulcrum + 0.06 * dir;
+    EXPECT_EQ(endoscope.trocar().straightTip(endoscope.trocar().p_world_fulcrum + 0.06 * dir, T), Status::kOk);
     EXPECT_EQ(endoscope.solve(T, 0.0, seed, q_endo), Status::kOk);
     Isometry3d Tt = Isometry3d::Identity();
     const Vector3d d2 = Vector3d(0.3, 0.1, -1).normalized();

@@ -34,21 +34,9 @@ namespace fulcrum::drivers {
 /// Six joint values [rad] or [rad/s].
 using Joints6 = Eigen::Matrix<double, 6, 1>;
 
-/// Rated joint speeds of the RV-6SL [rad/s]: J1 401, J2 321, J3 337, J4 352, J5 450, J6 660 °/s
-/// (Mitsubishi RV-6S series specification, RV-6SL column). Check them against the arm's own manual
-/// before connecting hardware (docs/system.md).
-[[nodiscard]] inline Joints6 rv6slMaxJointSpeed() {
-  Joints6 v;
-  v << 401, 321, 337, 352, 450, 660;
-  return v * (M_PI / 180.0);
-}
-
-/// The controller's default home: J3 = 90°, J5 = 90°, the others 0 (structural flags 7).
-[[nodiscard]] inline Joints6 mxtHome() {
-  Joints6 q;
-  q << 0, 0, M_PI / 2, 0, M_PI / 2, 0;
-  return q;
-}
+/// The controller's default home: J3 = 90°, J5 = 90°, the others 0 (structural flags 7); the RV-6SL
+/// model's `RobotModel::home`.
+[[nodiscard]] inline Joints6 mxtHome() { return kinematics::makeMelfaHome<double>(); }
 
 /// Client settings.
 struct MxtClientOptions {
@@ -60,8 +48,17 @@ struct MxtClientOptions {
   int max_missed = 10;             ///< replies missed in a row before the link is declared lost
   /// Joint limits the targets must respect [rad] (default: the RV-6SL's).
   kinematics::JointLimits<double, 6> limits = kinematics::makeRv6slLimits<double>();
-  Joints6 max_speed = rv6slMaxJointSpeed();  ///< rated joint speeds [rad/s]
-  double speed_fraction = 1.0;               ///< a target's step may reach this fraction of max_speed·cycle
+  Joints6 max_speed = kinematics::makeRv6slRatedSpeed<double>();  ///< rated joint speeds [rad/s]
+  double speed_fraction = 1.0;  ///< a target's step may reach this fraction of max_speed·cycle
+
+  /// The settings for an arm: its limits and rated speeds, the rest as default.
+  /// @param robot the arm's model (`ArmConfig::robot`)
+  [[nodiscard]] static MxtClientOptions forRobot(const kinematics::RobotModel& robot) {
+    MxtClientOptions o;
+    o.limits = robot.limits;
+    o.max_speed = robot.rated_speed;
+    return o;
+  }
 };
 
 /// What the client did.
@@ -283,9 +280,20 @@ struct SimulatedMxtOptions {
   double cycle = 7.11e-3;       ///< its cycle [s]
   Joints6 initial = mxtHome();  ///< joints at power-on [rad]
   kinematics::JointLimits<double, 6> limits = kinematics::makeRv6slLimits<double>();  ///< [rad]
-  Joints6 max_speed = rv6slMaxJointSpeed();  ///< the servo's speed limits [rad/s]
+  Joints6 max_speed = kinematics::makeRv6slRatedSpeed<double>();  ///< the servo's speed limits [rad/s]
   double fault_after = 0.5;  ///< silence that faults it [s] (before: TCount counts, the arm holds)
   kinematics::OpwParameters<double> arm = kinematics::makeRv6sl<double>();  ///< for pose mode
+
+  /// The twin of an arm: its geometry, limits, rated speeds and home (power-on joints).
+  /// @param robot the arm's model (`ArmConfig::robot`)
+  [[nodiscard]] static SimulatedMxtOptions forRobot(const kinematics::RobotModel& robot) {
+    SimulatedMxtOptions o;
+    o.initial = robot.home;
+    o.limits = robot.limits;
+    o.max_speed = robot.rated_speed;
+    o.arm = robot.geometry;
+    return o;
+  }
 };
 
 /// What the simulated controller saw.

@@ -223,6 +223,33 @@ class Arm {
     return trocarRates(trocar_.p_world_fulcrum, shaft.R_world_shaft, shaft.p_world_tip, v_world_tip, rates);
   }
 
+  /// One step of trocar-constrained motion: the shaft turns about the fulcrum by ω·dt (the tip pose
+  /// with it, the wrist as it is), moves `insertion`·dt along its new axis, and the arm follows by
+  /// `solve` from `q` (jaw held). What a servo's rates do to the joints between two commands; the
+  /// fulcrum constraint holds to rounding whatever the step.
+  /// @param q the joints now
+  /// @param w_world the shaft's angular velocity about the fulcrum, world frame [rad/s]
+  /// @param insertion the rate along the shaft (positive: deeper) [m/s]
+  /// @param dt the step [s], ≥ 0
+  /// @param[out] q_next the joints after the step; untouched unless `kOk`
+  /// @return `kOk`; `kNonFiniteInput`; `kInvalidArgument` for dt < 0; as `forward` and `solve`
+  [[nodiscard]] Status integrate(const ArmJoints<Scalar>& q, const Vector3<Scalar>& w_world, Scalar insertion,
+                                 Scalar dt, ArmJoints<Scalar>& q_next) const noexcept {
+    if (!core::allFinite(w_world, insertion, dt)) return Status::kNonFiniteInput;
+    if (dt < Scalar(0)) return Status::kInvalidArgument;
+    Isometry3<Scalar> T_tip, T_mount;
+    if (const Status s = forward(q, T_tip); s != Status::kOk) return s;
+    if (const Status s = mountPose(q, T_mount); s != Status::kOk) return s;
+    const Scalar angle = w_world.norm() * dt;
+    const Matrix3<Scalar> R = angle > Scalar(0) ? Matrix3<Scalar>(Eigen::AngleAxis<Scalar>(angle, w_world.normalized()))
+                                                : Matrix3<Scalar>::Identity();
+    const Vector3<Scalar>& f = trocar_.p_world_fulcrum;
+    Isometry3<Scalar> T_next = T_tip;
+    T_next.linear() = R * T_tip.linear();
+    T_next.translation() = f + R * (T_tip.translation() - f) + insertion * dt * (R * T_mount.linear().col(2));
+    return solve(T_next, q.instrument(3), q, q_next);
+  }
+
   /// Base pose on the gantry.
   [[nodiscard]] const Isometry3<Scalar>& baseInWorld() const noexcept { return T_world_base_; }
   /// Robot geometry.

@@ -1,8 +1,16 @@
 /// @file
-/// Parameter factories for industrial arms in OPW form, with their joint limits.
+/// The robot models: parameter factories for industrial arms in OPW form with their joint limits,
+/// and `RobotModel` — the one description of an arm (geometry, limits, rated speeds, home,
+/// provenance) that the system configuration, the MXT client and the simulated controller share.
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <string>
+#include <string_view>
+
+#include "fulcrum/core/finite.hpp"
+#include "fulcrum/core/invalid_input.hpp"
 
 #include "fulcrum/kinematics/joint_limits.hpp"
 #include "fulcrum/kinematics/opw.hpp"
@@ -113,6 +121,124 @@ template <class Scalar>
 template <class Scalar>
 [[nodiscard]] JointLimits<Scalar, 6> makeGenericLimits() {
   return JointLimits<Scalar, 6>::fromDegrees({-170, -90, -120, -180, -120, -360}, {170, 150, 150, 180, 120, 360});
+}
+
+/// Rated joint speeds of the RV-6SL [rad/s]: J1 401, J2 321, J3 337, J4 352, J5 450, J6 660 °/s
+/// (Mitsubishi RV-6S series specification, RV-6SL column). Check them against the arm's own manual
+/// before connecting hardware (docs/system.md).
+template <class Scalar>
+[[nodiscard]] JointVector<Scalar> makeRv6slRatedSpeed() {
+  return (JointVector<Scalar>() << 401, 321, 337, 352, 450, 660).finished() * Scalar(M_PI / 180.0);
+}
+
+/// The MELFA controllers' home posture: J3 = J5 = 90°, the others 0 (structural flags 7) [rad].
+template <class Scalar>
+[[nodiscard]] JointVector<Scalar> makeMelfaHome() {
+  return (JointVector<Scalar>() << 0, 0, Scalar(M_PI / 2), 0, Scalar(M_PI / 2), 0).finished();
+}
+
+/// Joint speeds used for the non-Mitsubishi sets: 180 °/s on J1–J3, 360 °/s on J4–J6. Not any
+/// vendor's values (as `makeGenericLimits`).
+template <class Scalar>
+[[nodiscard]] JointVector<Scalar> makeGenericRatedSpeed() {
+  return (JointVector<Scalar>() << 180, 180, 180, 360, 360, 360).finished() * Scalar(M_PI / 180.0);
+}
+
+/// One industrial arm, as every part of fulcrum that needs it sees it: the kinematics (`Arm`), the
+/// system configuration (`ArmConfig::robot`), the MXT client's target checks and the simulated
+/// controller. A calibrated arm is a `RobotModel` with measured numbers (a system file may give them
+/// instead of a name, docs/kinematics.md).
+struct RobotModel {
+  std::string name;                      ///< "rv6sl", …; a calibrated arm keeps its family's name or its own
+  OpwParameters<double> geometry{};      ///< the OPW parameters [m, rad]
+  JointLimits<double, 6> limits = makeGenericLimits<double>();  ///< joint limits [rad]
+  JointVector<double> rated_speed = JointVector<double>::Zero();  ///< rated joint speeds, all > 0 [rad/s]
+  /// The controller's home posture [rad] (MELFA: J3 = J5 = 90°, the others 0, structural flags 7);
+  /// where a real arm parks, not the seed a scene starts from (that is `ArmConfig::home`).
+  JointVector<double> home = JointVector<double>::Zero();
+  std::string provenance;  ///< where the numbers come from
+
+  /// Bit-for-bit equality of every number and the name (provenance ignored).
+  [[nodiscard]] bool sameNumbers(const RobotModel& o) const noexcept {
+    return name == o.name && geometry.a1 == o.geometry.a1 && geometry.a2 == o.geometry.a2 && geometry.b == o.geometry.b &&
+           geometry.c1 == o.geometry.c1 && geometry.c2 == o.geometry.c2 && geometry.c3 == o.geometry.c3 &&
+           geometry.c4 == o.geometry.c4 && geometry.offsets == o.geometry.offsets && geometry.signs == o.geometry.signs &&
+           limits.lower == o.limits.lower && limits.upper == o.limits.upper && rated_speed == o.rated_speed &&
+           home == o.home;
+  }
+};
+
+/// Checks a robot model at setup time: the geometry (`validate(OpwParameters)`), ordered finite limits,
+/// finite positive rated speeds, a finite home inside the limits.
+/// @throws InvalidInput naming the field ("RobotModel 'rv6sl' rated_speed J3")
+inline void validate(const RobotModel& m) {
+  const std::string who = "RobotModel '" + core::excerpt(m.name) + "'";
+  if (m.name.empty()) throw InvalidInput("RobotModel.name", "must not be empty");
+  try {
+    validate(m.geometry);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(who + " geometry", e.what());
+  }
+  for (int i = 0; i < 6; ++i) {
+    const std::string j = " J" + std::to_string(i + 1);
+    if (!(std::isfinite(m.limits.lower(i)) && std::isfinite(m.limits.upper(i)) && m.limits.lower(i) < m.limits.upper(i)))
+      throw InvalidInput(who + " limits" + j, "needs finite lower < upper");
+    if (!(std::isfinite(m.rated_speed(i)) && m.rated_speed(i) > 0))
+      throw InvalidInput(who + " rated_speed" + j, "must be finite and > 0");
+    if (!(m.home(i) >= m.limits.lower(i) && m.home(i) <= m.limits.upper(i)))
+      throw InvalidInput(who + " home" + j, "must be finite and within the limits");
+  }
+}
+
+/// The names `robotModel` knows, in the order the docs list them.
+inline constexpr std::array<std::string_view, 6> kKnownRobots = {"rv6sl", "rv6s", "irb2400", "kr6r700", "tx40",
+                                                                 "r2000ib"};
+
+/// "rv6sl, rv6s, …": the known names for messages.
+[[nodiscard]] inline std::string knownRobotNames() {
+  std::string known;
+  for (std::string_view k : kKnownRobots) known += (known.empty() ? "" : ", ") + std::string(k);
+  return known;
+}
+
+/// True for a name `robotModel` knows.
+/// @param name a robot's name
+[[nodiscard]] inline bool isKnownRobot(std::string_view name) noexcept {
+  for (std::string_view k : kKnownRobots)
+    if (k == name) return true;
+  return false;
+}
+
+/// The robot model of a name: "rv6sl" and "rv6s" (Mitsubishi limits and RV-6SL speeds, MELFA home),
+/// "irb2400", "kr6r700", "tx40", "r2000ib" (public OPW geometry, generic test limits and speeds, home
+/// at zero).
+/// @param name one of `kKnownRobots`
+/// @throws InvalidInput for an unknown name, listing the known ones
+[[nodiscard]] inline RobotModel robotModel(std::string_view name) {
+  RobotModel m;
+  m.name = std::string(name);
+  m.limits = makeGenericLimits<double>();
+  m.rated_speed = makeGenericRatedSpeed<double>();
+  m.provenance = "public OPW parameters (opw_kinematics' examples); generic limits and speeds, not the vendor's";
+  if (name == "rv6sl" || name == "rv6s") {
+    m.geometry = name == "rv6sl" ? makeRv6sl<double>() : makeRv6s<double>();
+    m.limits = makeRv6slLimits<double>();
+    m.rated_speed = makeRv6slRatedSpeed<double>();
+    m.home = makeMelfaHome<double>();
+    m.provenance = name == "rv6sl" ? "Mitsubishi RV-6S series specification (RV-6SL column); not measured on an arm"
+                                   : "RV-6SL with the RV-6S arm lengths; limits and speeds taken from the RV-6SL";
+  } else if (name == "irb2400") {
+    m.geometry = makeIrb2400<double>();
+  } else if (name == "kr6r700") {
+    m.geometry = makeKr6R700<double>();
+  } else if (name == "tx40") {
+    m.geometry = makeTx40<double>();
+  } else if (name == "r2000ib") {
+    m.geometry = makeR2000ib<double>();
+  } else {
+    throw InvalidInput("robot '" + core::excerpt(name) + "'", "unknown robot (known: " + knownRobotNames() + ")");
+  }
+  return m;
 }
 
 }  // namespace fulcrum::kinematics

@@ -28,6 +28,26 @@ struct Trocar {
   Scalar min_depth = Scalar(0.02);
   /// Minimum length of shaft that stays outside the body, mount side [m].
   Scalar min_outside = Scalar(0.05);
+
+  /// The tip pose with the wrist straight and the tip at `p_world_tip`: z along the shaft, from the
+  /// fulcrum through the tip (into the body); x any unit vector ⟂ z (`unitOrthogonal`, so the same
+  /// point always gives the same frame), y = z × x.
+  /// @param p_world_tip the tip [m]
+  /// @param[out] T_world_tip the pose; untouched unless `kOk`
+  /// @return `kOk`; `kNonFiniteInput`; `kTooCloseToFulcrum` when the tip is at the fulcrum (no shaft
+  ///         direction: ‖p − f‖ ≤ 64 ε (1 + ‖f‖))
+  [[nodiscard]] Status straightTip(const Vector3<Scalar>& p_world_tip, Isometry3<Scalar>& T_world_tip) const noexcept {
+    if (!core::allFinite(p_world_tip, p_world_fulcrum)) return Status::kNonFiniteInput;
+    const Vector3<Scalar> d = p_world_tip - p_world_fulcrum;
+    const Scalar n = d.norm();
+    if (!(n > Scalar(64) * std::numeric_limits<Scalar>::epsilon() * (Scalar(1) + p_world_fulcrum.norm())))
+      return Status::kTooCloseToFulcrum;
+    const Vector3<Scalar> z = d / n, x = z.unitOrthogonal();
+    T_world_tip.setIdentity();
+    T_world_tip.linear() << x, z.cross(x), z;
+    T_world_tip.translation() = p_world_tip;
+    return Status::kOk;
+  }
 };
 
 /// Checks a trocar at setup time. @throws InvalidInput naming the field

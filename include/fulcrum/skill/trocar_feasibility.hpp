@@ -20,23 +20,15 @@ namespace fulcrum::skill {
 /// Trocar-constrained IK for every arm of a system, as a `FeasibilityCheck`.
 class TrocarFeasibility {
  public:
+  /// Every arm starts from its `ArmConfig::home` (the first sample picks the branch).
   /// @param config the system (arms by name; a task track names an arm)
-  /// @param seed the joints every arm starts its seed from (the first sample picks the branch)
   /// @throws InvalidInput as `SystemConfig::makeArm`
-  explicit TrocarFeasibility(const kinematics::SystemConfig& config,
-                             const kinematics::ArmJoints<double>& seed = defaultSeed()) {
+  explicit TrocarFeasibility(const kinematics::SystemConfig& config) {
     for (std::size_t i = 0; i < config.arms.size(); ++i) {
       names_.push_back(config.arms[i].name);
       arms_.push_back(config.makeArm(i));
-      seeds_.push_back(seed);
+      seeds_.push_back(config.arms[i].home);
     }
-  }
-
-  /// A seed in the usual elbow-up, wrist-down posture of the gantry arms.
-  [[nodiscard]] static kinematics::ArmJoints<double> defaultSeed() {
-    kinematics::ArmJoints<double> q;
-    q.robot << 0.0, 0.6, 1.2, 0.0, 0.9, 0.0;
-    return q;
   }
 
   /// Solves one sample; on success the arm's seed becomes the solution.
