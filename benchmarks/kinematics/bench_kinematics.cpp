@@ -2,6 +2,7 @@
 // fallback — with Orocos KDL (FK and ChainIkSolverPos_NR_JL) side by side when it is installed.
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -96,7 +97,7 @@ const Atan2Inputs& atan2Inputs() {
   static const Atan2Inputs in = [] {
     Atan2Inputs a{};
     std::mt19937_64 rng(11);
-    std::uniform_real_distribution<double> u(-M_PI, M_PI);
+    std::uniform_real_distribution<double> u(-std::numbers::pi, std::numbers::pi);
     for (int i = 0; i < kPoses; ++i) {
       for (int k = 0; k < 24; ++k) {
         const double t = u(rng);
@@ -190,7 +191,7 @@ void BM_ArmSolveThroughTrocar(benchmark::State& state) {
   const Eigen::Vector3d dir0 = config.arms[0].port_axis;
   const Eigen::Vector3d ex = dir0.unitOrthogonal(), ey = dir0.cross(ex);
   for (int k = 0; k < kPoses; ++k) {
-    const double a = 2 * M_PI * k / kPoses;
+    const double a = 2 * std::numbers::pi * k / kPoses;
     const Eigen::Vector3d z = (dir0 + 0.1 * (std::cos(a) * ex + std::sin(a) * ey)).normalized();
     fulcrum::core::Isometry3<double> T_mount = fulcrum::core::Isometry3<double>::Identity();
     T_mount.linear() << z.unitOrthogonal(), z.cross(z.unitOrthogonal()), z;

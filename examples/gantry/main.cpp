@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -36,9 +37,9 @@ void usage() {
 // The tip pose at time t of the demo path through the arm's port.
 Iso tipAt(const Arm<double>& arm, const Eigen::Vector3d& dir0, double t, double T) {
   const Eigen::Vector3d ex = dir0.unitOrthogonal(), ey = dir0.cross(ex);
-  const double a = 2 * M_PI * t / T;
-  const double ease = 0.5 - 0.5 * std::cos(M_PI * t / T);  // starts and ends at rest
-  const Eigen::Vector3d z = (dir0 + 0.18 * std::sin(M_PI * t / T) * (std::cos(a) * ex + std::sin(a) * ey)).normalized();
+  const double a = 2 * std::numbers::pi * t / T;
+  const double ease = 0.5 - 0.5 * std::cos(std::numbers::pi * t / T);  // starts and ends at rest
+  const Eigen::Vector3d z = (dir0 + 0.18 * std::sin(std::numbers::pi * t / T) * (std::cos(a) * ex + std::sin(a) * ey)).normalized();
   const Eigen::Vector3d x = (ex - ex.dot(z) * z).normalized();
   Iso T_mount = Iso::Identity();
   T_mount.linear() << x, z.cross(x), z;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <numbers>
 #include <random>
 #include <string>
 #include <thread>
@@ -153,7 +154,7 @@ bool partC(const Options& o, std::string& report) {
       line, sizeof line,
       "    piercing: %.0f° turn of an 8 mm needle, bite %.1f mm; executed needle point off its arc ≤ %.2f mm "
       "(MXT cycle and wrist servo lag)\n",
-      arc.totalAngle() * 180 / M_PI, 1e3 * arc.biteDepth(), 1e3 * worst_arc);
+      arc.totalAngle() * 180 / std::numbers::pi, 1e3 * arc.biteDepth(), 1e3 * worst_arc);
   report += line;
   return r.converged && r.final_error < 2e-3 && worst_arc < 2e-3 && hw.stats().refused == 0;
 }

@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <numbers>
 #include <random>
 #include <string>
 #include <thread>
@@ -90,7 +91,7 @@ int runSlave(net::UdpSocket& socket, std::uint16_t relay_port, double seconds) {
   Eigen::Vector3d x = Eigen::Vector3d(0, 0, 0.005), v = Eigen::Vector3d::Zero(), cmd = x,
                   cmd_v = Eigen::Vector3d::Zero();
   std::uint64_t echo = 0;
-  const double omega = 2.0 * M_PI * 15.0;
+  const double omega = 2.0 * std::numbers::pi * 15.0;
   auto next = Clock::now();
   for (long k = 0; now() < seconds; ++k) {
     std::array<std::uint8_t, 256> in{};
@@ -174,7 +175,7 @@ int runMaster(net::UdpSocket& socket, std::uint16_t relay_port, double seconds) 
     const double display = std::clamp(f.z() * watchdog.forceScale(), -8.5, 8.5);
     max_force = std::max(max_force, display);
     // Hand: intent palpates from 5 mm above to 3 mm into the surface at 0.5 Hz.
-    const double intent = 0.005 - 0.008 * 0.5 * (1.0 - std::cos(M_PI * t));
+    const double intent = 0.005 - 0.008 * 0.5 * (1.0 - std::cos(std::numbers::pi * t));
     const double az = (1000.0 * (intent - z) - 25.0 * vz + display) / 0.6;
     vz += kDt * az;
     z += kDt * vz;

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
@@ -125,7 +126,7 @@ int pierce(const Scene& scene, const RunResult& run, const Vector3d& target, con
   std::snprintf(line, sizeof line,
                 "piercing after the servo: %.1f deg turn, bite %.1f mm, exit %.1f mm from the entry; needle point "
                 "off its arc %.1e m, fulcrum error %.1e m\n",
-                arc.totalAngle() * 180 / M_PI, 1e3 * arc.biteDepth(), 1e3 * (arc.exitPoint() - arc.entryPoint()).norm(),
+                arc.totalAngle() * 180 / std::numbers::pi, 1e3 * arc.biteDepth(), 1e3 * (arc.exitPoint() - arc.entryPoint()).norm(),
                 worst_arc, worst_fulcrum);
   report += line;
   return 0;

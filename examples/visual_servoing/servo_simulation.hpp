@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -166,7 +167,7 @@ RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& ta
                    const LoopSettings& ls, Rng& rng, Robot robot = {}) {
   using vision::ServoMode;
   RunResult out;
-  constexpr double kDeg = M_PI / 180.0;
+  constexpr double kDeg = std::numbers::pi / 180.0;
   // The servo's (believed) model: stereo intrinsics and extrinsics, hand–eye registration.
   std::uniform_real_distribution<double> sgn(-1, 1);
   vision::StereoRig<double> model = scene.trueRig();

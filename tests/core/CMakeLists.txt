@@ -5,4 +5,5 @@ fulcrum_add_test_module(core
   test_ring_buffer.cpp
   test_rotation.cpp
   test_triple_buffer.cpp
-  test_twist.cpp)
+  test_twist.cpp
+  test_wire.cpp)

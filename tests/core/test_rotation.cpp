@@ -2,6 +2,7 @@
 // NaN and non-unit input give a status; no allocation.
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -55,7 +56,7 @@ TYPED_TEST(RotationTest, SlerpTakesTheShortPath) {
     if (q0.dot(q1) > S(0)) q1.coeffs() = -q1.coeffs();  // the long way round in R^4
     S total = 0;
     ASSERT_EQ(angularDistance(q0, q1, total), Status::kOk);
-    ASSERT_LE(total, S(M_PI) + Tolerance<S>::loose);
+    ASSERT_LE(total, S(std::numbers::pi) + Tolerance<S>::loose);
     for (const S t : {S(0.25), S(0.5), S(0.75)}) {
       Quaternion<S> a, b;
       ASSERT_EQ(slerp(q0, q1, t, a), Status::kOk);
@@ -95,16 +96,16 @@ TYPED_TEST(RotationTest, ExpLogRoundTripIncludingNearZeroAndPi) {
     const Vector3<S> axis = test::randomUnitVector<S>(rng);
     double angle = 0.0;
     switch (i % 4) {
-      case 0: angle = M_PI * u01(rng); break;                // anywhere
+      case 0: angle = std::numbers::pi * u01(rng); break;                // anywhere
       case 1: angle = 1e-9 * u01(rng); break;                // within 1e-9 of 0
-      case 2: angle = M_PI - 1e-9 * u01(rng); break;         // within 1e-9 of π
-      default: angle = (i % 8 == 3) ? 0.0 : M_PI; break;     // exactly 0 and π
+      case 2: angle = std::numbers::pi - 1e-9 * u01(rng); break;         // within 1e-9 of π
+      default: angle = (i % 8 == 3) ? 0.0 : std::numbers::pi; break;     // exactly 0 and π
     }
     const Matrix3<S> R = Eigen::AngleAxis<S>(static_cast<S>(angle), axis).toRotationMatrix();
     Vector3<S> omega;
     ASSERT_EQ(logSO3(R, omega), Status::kOk) << "i=" << i;
     ASSERT_TRUE(allFinite(omega));
-    EXPECT_LE(omega.norm(), S(M_PI) + tol);
+    EXPECT_LE(omega.norm(), S(std::numbers::pi) + tol);
     Matrix3<S> back = Matrix3<S>::Zero();
     ASSERT_EQ(expSO3(omega, back), Status::kOk);
     EXPECT_LE((back - R).norm(), tol) << "i=" << i << " angle=" << angle;
@@ -181,6 +182,52 @@ TYPED_TEST(RotationTest, NonFiniteAndNonUnitInputGiveStatusAndLeaveOutputs) {
   EXPECT_EQ(fromAxisAngle(Vector3<S>(nan, 0, 1), S(1), q), Status::kNonFiniteInput);
 }
 
+TYPED_TEST(RotationTest, RollPitchYawMatchesTheElementaryRotationsAndRoundTrips) {
+  using S = TypeParam;
+  std::mt19937_64 rng(test::kSeed + 40);
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
+  std::uniform_real_distribution<double> half(-std::numbers::pi / 2, std::numbers::pi / 2);
+  const auto Rx = [](double a) {
+    Eigen::Matrix3d R;
+    R << 1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a);
+    return R;
+  };
+  const auto Ry = [](double a) {
+    Eigen::Matrix3d R;
+    R << std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a);
+    return R;
+  };
+  const auto Rz = [](double a) {
+    Eigen::Matrix3d R;
+    R << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1;
+    return R;
+  };
+  for (int i = 0; i < 2000; ++i) {
+    const double r = angle(rng), p = half(rng), y = angle(rng);
+    // Independent oracle: the product of the elementary matrices, written out.
+    const Eigen::Matrix3d expected = Rz(y) * Ry(p) * Rx(r);
+    const Matrix3<S> R = fromRollPitchYaw(S(r), S(p), S(y));
+    EXPECT_LT((R.template cast<double>() - expected).norm(), 8 * Tolerance<S>::tight) << i;
+    const Vector3<S> rpy = toRollPitchYaw(R);
+    EXPECT_LT((fromRollPitchYaw(rpy(0), rpy(1), rpy(2)) - R).norm(), 8 * Tolerance<S>::tight) << i;
+    if (std::abs(p) < 1.5) {  // away from the gimbal lock the angles themselves come back
+      EXPECT_LT(std::abs(double(rpy(0)) - r), 16 * Tolerance<S>::tight) << i;
+      EXPECT_LT(std::abs(double(rpy(1)) - p), 16 * Tolerance<S>::tight) << i;
+      EXPECT_LT(std::abs(double(rpy(2)) - y), 16 * Tolerance<S>::tight) << i;
+    }
+  }
+  // At and next to pitch = ±π/2: the matrix round trip holds, pitch stays accurate (asin(-R(2,0))
+  // would lose half the digits there) and the result is finite.
+  for (const double p : {std::numbers::pi / 2, -std::numbers::pi / 2, std::numbers::pi / 2 - 1e-6,
+                         -std::numbers::pi / 2 + 1e-7}) {
+    const Matrix3<S> R = fromRollPitchYaw(S(0.3), S(p), S(-1.1));
+    const Vector3<S> rpy = toRollPitchYaw(R);
+    EXPECT_TRUE(rpy.allFinite());
+    EXPECT_LT((fromRollPitchYaw(rpy(0), rpy(1), rpy(2)) - R).norm(), 8 * Tolerance<S>::tight) << p;
+    EXPECT_LT(std::abs(double(rpy(1)) - double(S(p))), 8 * Tolerance<S>::tight) << p;
+  }
+}
+
 TYPED_TEST(RotationTest, LoopFunctionsDoNotAllocate) {
   using S = TypeParam;
   const Quaternion<S> q0 = Quaternion<S>::Identity();
@@ -199,6 +246,8 @@ TYPED_TEST(RotationTest, LoopFunctionsDoNotAllocate) {
     (void)angularDistance(q0, q1, angle);
     (void)fromAxisAngle(axis.setUnit(1), S(0.2), q);
     (void)toAxisAngle(q, axis, angle);
+    R = fromRollPitchYaw(S(0.1), S(0.2), S(0.3));
+    omega = toRollPitchYaw(R);
   });
 }
 

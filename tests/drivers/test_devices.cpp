@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -43,14 +44,14 @@ TEST(ForceLimiter, ClampsToThePeakAndKeepsTheContinuousBudget) {
 TEST(SimulatedHapticDevice, TheHandFollowsItsPathAndYieldsToForce) {
   static_assert(HapticDevice<SimulatedHapticDevice>);
   SimulatedHapticDevice dev(
-      [](double t) { return Eigen::Vector3d(0.02 * std::sin(2 * M_PI * 0.5 * t), 0, 0); },
+      [](double t) { return Eigen::Vector3d(0.02 * std::sin(2 * std::numbers::pi * 0.5 * t), 0, 0); },
       [](double t) { return t > 1.2 ? 1U : 0U; });
   HapticState s;
   double worst = 0;
   for (int i = 0; i < 1000; ++i) {
     dev.advance(1e-3);
     ASSERT_EQ(dev.read(s), Status::kOk);
-    if (i > 300) worst = std::max(worst, std::abs(s.position.x() - 0.02 * std::sin(2 * M_PI * 0.5 * s.time)));
+    if (i > 300) worst = std::max(worst, std::abs(s.position.x() - 0.02 * std::sin(2 * std::numbers::pi * 0.5 * s.time)));
   }
   EXPECT_LT(worst, 3e-3) << "a 300 N/m grip follows a 2 cm, 0.5 Hz path within 3 mm";
   EXPECT_EQ(s.buttons, 0U);

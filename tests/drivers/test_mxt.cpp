@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <numbers>
 #include <random>
 #include <thread>
 #include <vector>
@@ -350,7 +351,7 @@ TEST(MxtSimulator, ClampsOverSpeedAndRefusesOutOfLimitTargetsFromOtherClients) {
   ASSERT_EQ(s.receive(in.data(), in.size(), n), Status::kOk);
   MxtPacket r;
   ASSERT_EQ(decode(in.data(), n, r), Status::kOk);
-  EXPECT_NEAR(unpackJoints(r.data)[0], 401.0 * M_PI / 180.0 * 7.11e-3, 1e-6) << "one cycle at the J1 limit";
+  EXPECT_NEAR(unpackJoints(r.data)[0], 401.0 * std::numbers::pi / 180.0 * 7.11e-3, 1e-6) << "one cycle at the J1 limit";
   EXPECT_EQ(ctl.counters().clamped, 1);
   p.ccount = 2;
   packJoints({0.0F, 3.0F, 1.5707964F, 0.0F, 1.5707964F, 0.0F, 0.0F, 0.0F}, p.data);  // J2 beyond 135°
@@ -420,7 +421,7 @@ TEST(MxtLink, TenThousandCyclesWithFivePercentLossKeepTheLinkUp) {
   for (int k = 0; k < 10000; ++k) {
     const double t = k * 7.11e-3;
     Joints6 q = mxtHome();
-    q += Joints6::Constant(0.3 * std::sin(2 * M_PI * 0.2 * t));
+    q += Joints6::Constant(0.3 * std::sin(2 * std::numbers::pi * 0.2 * t));
     late += pacer.wait();
     // The arm's error to the previous cycle's target (what it has had a cycle to reach).
     if (k > 0) worst = std::max(worst, (r.controller.joints() - r.client->target()).cwiseAbs().maxCoeff());

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
@@ -47,7 +48,7 @@ template <class Derived1, class Derived2>
 double maxAngleDiff(const Eigen::MatrixBase<Derived1>& a, const Eigen::MatrixBase<Derived2>& b) {
   double m = 0;
   for (int i = 0; i < a.size(); ++i) {
-    const double d = std::remainder(static_cast<double>(a(i)) - static_cast<double>(b(i)), 2 * M_PI);
+    const double d = std::remainder(static_cast<double>(a(i)) - static_cast<double>(b(i)), 2 * std::numbers::pi);
     m = std::max(m, std::abs(d));
   }
   return m;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -140,7 +141,7 @@ TEST_F(ArmTest, OneKilohertzPathsStayOnOneBranchWithBoundedSteps) {
       const double t = double(k) / path.cycles;
       Isometry3<double> target;
       if (std::string(path.name) == "spiral") {
-        const double a = 6 * M_PI * t;
+        const double a = 6 * std::numbers::pi * t;
         const Eigen::Vector3d d = (dir0 + 0.15 * t * (std::cos(a) * ex + std::sin(a) * ey)).normalized();
         target = tipPose(arm_, d, 0.08 + 0.02 * t, 0, 0.2 * std::sin(a), 0.2 * std::cos(a));
       } else if (std::string(path.name) == "insertion sweep") {

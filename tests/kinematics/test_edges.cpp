@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
@@ -26,7 +27,7 @@ namespace {
 using core::Isometry3d;
 
 // a − b reduced to (−π, π].
-double angleDistance(double a, double b) { return std::abs(std::remainder(a - b, 2 * M_PI)); }
+double angleDistance(double a, double b) { return std::abs(std::remainder(a - b, 2 * std::numbers::pi)); }
 
 double weightedCost(const JointVector<double>& q, const JointVector<double>& seed) { return (q - seed).squaredNorm(); }
 
@@ -122,7 +123,7 @@ TEST(KinematicsEdges, TheReportedConfigurationsAtLimits) {
 TEST(KinematicsEdges, J6AtPlusMinusTwoPi) {
   const auto p = makeRv6sl<double>();
   const auto limits = makeRv6slLimits<double>();
-  ASSERT_DOUBLE_EQ(limits.upper(5), 2 * M_PI);
+  ASSERT_DOUBLE_EQ(limits.upper(5), 2 * std::numbers::pi);
   std::mt19937_64 rng(fulcrum::test::kSeed + 302);
   for (int t = 0; t < 2000; ++t) {
     JointVector<double> q = test::randomInLimits<double, 6>(limits, rng);
@@ -139,8 +140,8 @@ TEST(KinematicsEdges, NearestCopySnapsOnlyWithinTheTolerance) {
   ASSERT_TRUE(nearestCopyInLimits(1.0 + 0.5 * kTol, 1.0, -1.0, 1.0, out));
   EXPECT_EQ(out, 1.0) << "snapped onto the limit";
   EXPECT_FALSE(nearestCopyInLimits(1.0 + 2 * kTol, 1.0, -1.0, 1.0, out));
-  ASSERT_TRUE(nearestCopyInLimits(std::nextafter(0.0, -1.0), 2 * M_PI, -2 * M_PI, 2 * M_PI, out));
-  EXPECT_EQ(out, 2 * M_PI) << "−ulp + 2π lands on the 2π limit";
+  ASSERT_TRUE(nearestCopyInLimits(std::nextafter(0.0, -1.0), 2 * std::numbers::pi, -2 * std::numbers::pi, 2 * std::numbers::pi, out));
+  EXPECT_EQ(out, 2 * std::numbers::pi) << "−ulp + 2π lands on the 2π limit";
 }
 
 TEST(KinematicsEdges, StretchedElbowWithStraightWristKeepsJ4OfTheSeed) {
@@ -407,7 +408,7 @@ TEST(KinematicsEdges, NonFiniteInstrumentAndTrocarAreRefused) {
 
   // A reachable tip 0.12 m below the fulcrum, pointing down.
   Isometry3d tip = Isometry3d::Identity();
-  tip.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  tip.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
   tip.translation() = Eigen::Vector3d(0.01, 0.02, -0.12);
   RcmSolution<double> rcm0;
   ASSERT_EQ(solveRcm(tr0, ip0, tip, rcm0), Status::kOk);

@@ -1,5 +1,6 @@
 // Branch choice: nearest in-limit branch with 2π copies; statuses for no in-limit / unreachable.
 #include <cmath>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -12,13 +13,13 @@ namespace {
 TEST(JointLimits, NearestCopyUsesTwoPiCopiesInsideTheRange) {
   double out = 0;
   // J6 of the RV-6SL spans ±360°: 3 rad can also be reached as 3 − 2π.
-  ASSERT_TRUE(nearestCopyInLimits(3.0, -3.0, -2 * M_PI, 2 * M_PI, out));
-  EXPECT_NEAR(out, 3.0 - 2 * M_PI, 1e-15);
-  ASSERT_TRUE(nearestCopyInLimits(3.0, 2.9, -2 * M_PI, 2 * M_PI, out));
+  ASSERT_TRUE(nearestCopyInLimits(3.0, -3.0, -2 * std::numbers::pi, 2 * std::numbers::pi, out));
+  EXPECT_NEAR(out, 3.0 - 2 * std::numbers::pi, 1e-15);
+  ASSERT_TRUE(nearestCopyInLimits(3.0, 2.9, -2 * std::numbers::pi, 2 * std::numbers::pi, out));
   EXPECT_NEAR(out, 3.0, 1e-15);
   // A joint limited to ±170°: 175° has no copy inside.
-  const double lim = 170 * M_PI / 180;
-  EXPECT_FALSE(nearestCopyInLimits(175 * M_PI / 180, 0.0, -lim, lim, out));
+  const double lim = 170 * std::numbers::pi / 180;
+  EXPECT_FALSE(nearestCopyInLimits(175 * std::numbers::pi / 180, 0.0, -lim, lim, out));
   // A seed far outside the range still finds the copy inside.
   ASSERT_TRUE(nearestCopyInLimits(0.5, 40.0, -1.0, 1.0, out));
   EXPECT_NEAR(out, 0.5, 1e-15);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -285,7 +286,7 @@ TEST(Opw, UnreachableTargetsAreRefusedWithoutNaN) {
   EXPECT_EQ(inverse(p, T, sol), Status::kUnreachable);
   EXPECT_EQ(sol.q[0](0), 42.0) << "output untouched";
   T.translation() << 0.085, 0.0, 0.35 + 0.02;  // the wrist centre inside the shoulder
-  T.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  T.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
   const Status s = inverse(p, T, sol);
   if (s == Status::kOk) {
     for (int b = 0; b < 8; ++b) EXPECT_TRUE(sol.q[b].allFinite());

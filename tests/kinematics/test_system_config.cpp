@@ -2,6 +2,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <numbers>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -227,9 +228,9 @@ TEST(RobotModel, EveryKnownNameIsValidAndUnknownOnesAreListed) {
     EXPECT_TRUE(m.sameNumbers(robotModel(name)));
   }
   const RobotModel rv = robotModel("rv6sl");
-  EXPECT_EQ(rv.home(2), M_PI / 2);
-  EXPECT_EQ(rv.home(4), M_PI / 2);
-  EXPECT_NEAR(rv.rated_speed(0), 401 * M_PI / 180, 1e-15);
+  EXPECT_EQ(rv.home(2), std::numbers::pi / 2);
+  EXPECT_EQ(rv.home(4), std::numbers::pi / 2);
+  EXPECT_NEAR(rv.rated_speed(0), 401 * std::numbers::pi / 180, 1e-15);
   try {
     (void)robotModel("ur5");
     ADD_FAILURE() << "no throw";

@@ -176,6 +176,37 @@ TEST(SecureChannelTest, ContentIsChecked) {
   EXPECT_THROW(SlaveEndpoint(testKey(5), 3, EndpointOptions{0.0, 0.0}), InvalidInput);
 }
 
+TEST(SecureChannelTest, MessageBytesAreTheDocumentedLittleEndianLayout) {
+  // Pinned bytes, so the format is the same on every host (core::wire writes by shifts).
+  CommandMessage c;
+  c.stamp = 0x0102030405060708ULL;
+  c.time = 1.0;
+  c.position = Eigen::Vector3d(-2.5, 0, 0);
+  c.grip = 1.0;
+  c.estop = true;
+  std::array<std::uint8_t, Wire<CommandMessage>::kSize> b{};
+  Wire<CommandMessage>::encode(c, b.data());
+  const std::array<std::uint8_t, 8> stamp{8, 7, 6, 5, 4, 3, 2, 1}, one{0, 0, 0, 0, 0, 0, 0xF0, 0x3F},
+      minus_2_5{0, 0, 0, 0, 0, 0, 0x04, 0xC0};
+  EXPECT_TRUE(std::equal(stamp.begin(), stamp.end(), b.begin()));
+  EXPECT_TRUE(std::equal(one.begin(), one.end(), b.begin() + 8));
+  EXPECT_TRUE(std::equal(minus_2_5.begin(), minus_2_5.end(), b.begin() + 16));
+  EXPECT_TRUE(std::equal(one.begin(), one.end(), b.begin() + 64));
+  EXPECT_EQ(b[72], 2);
+  CommandMessage back;
+  ASSERT_EQ(Wire<CommandMessage>::decode(b.data(), back), Status::kOk);
+  EXPECT_EQ(back.stamp, c.stamp);
+  EXPECT_EQ(back.position, c.position);
+  EXPECT_TRUE(back.estop);
+  // The sealed header carries the sequence number least significant byte first.
+  PacketSealer sealer(deriveDirectionKey(testKey(6), 1, Direction::kMasterToSlave), Direction::kMasterToSlave);
+  std::array<std::uint8_t, 128> packet{};
+  std::size_t n = 0;
+  ASSERT_EQ(sealer.seal(1, b.data(), b.size(), packet.data(), packet.size(), n), Status::kOk);
+  EXPECT_EQ(packet[4], 1);
+  for (int i = 5; i < 12; ++i) EXPECT_EQ(packet[static_cast<std::size_t>(i)], 0) << i;
+}
+
 TEST(SecureChannelTest, RefusalsLeaveEveryOutputUntouched) {
   // Issue 23: a replay used to leave its decrypted bytes in `payload`; a NaN clock made both
   // freshness comparisons false, so any authentic packet was accepted (and its number spent).

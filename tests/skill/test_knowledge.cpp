@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -184,7 +185,7 @@ TEST(Instantiation, AroundAnObstacleByTheFlowField) {
 TEST(FlowField, KeepsTheShapeAndTheClearance) {
   std::vector<Eigen::Vector2d> demo;
   for (int i = 0; i <= 30; ++i) {
-    const double a = M_PI * i / 30.0;
+    const double a = std::numbers::pi * i / 30.0;
     demo.emplace_back(0.02 * (1.0 - std::cos(a)), 0.015 * std::sin(a));
   }
   const Eigen::Vector2d start(0.01, 0.0), goal(0.05, 0.01);

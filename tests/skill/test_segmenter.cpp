@@ -5,6 +5,7 @@
 // map exact on noise-free data and within the bounds at the 95th percentile with noise.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
@@ -290,18 +291,18 @@ TEST(Similarity, NinetyFifthPercentileWithNoise) {
   for (int run = 0; run < 100; ++run) {
     const double s = 1.0 + 0.3 * uni(rng);
     const Eigen::Matrix3d R =
-        Eigen::AngleAxisd(M_PI * uni(rng), Eigen::Vector3d(uni(rng), uni(rng), uni(rng)).normalized())
+        Eigen::AngleAxisd(std::numbers::pi * uni(rng), Eigen::Vector3d(uni(rng), uni(rng), uni(rng)).normalized())
             .toRotationMatrix();
     const Eigen::Vector3d t(0.05 * uni(rng), 0.05 * uni(rng), 0.05 * uni(rng));
     std::vector<Eigen::Vector3d> ref, fol;
     for (int i = 0; i < 50; ++i) {
-      const double a = 2.0 * M_PI * i / 50.0;
+      const double a = 2.0 * std::numbers::pi * i / 50.0;
       const Eigen::Vector3d p(0.025 * std::cos(a), 0.025 * std::sin(2.0 * a), 0.025 * std::sin(3.0 * a));
       ref.push_back(p);
       fol.push_back(s * R * p + t + Eigen::Vector3d(g(rng), g(rng), g(rng)));
     }
     const SimilarityFit f = fitSimilarity(ref, fol);
-    rot.push_back(Eigen::AngleAxisd(Eigen::Matrix3d(f.R.transpose() * R)).angle() * 180.0 / M_PI);
+    rot.push_back(Eigen::AngleAxisd(Eigen::Matrix3d(f.R.transpose() * R)).angle() * 180.0 / std::numbers::pi);
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3d& p : ref) c += p / 50.0;
     trans.push_back((f.scale * f.R * c + f.t - (s * R * c + t)).norm());  // at the reference's centroid
@@ -336,7 +337,7 @@ TEST(Similarity, ThroughTheWholePipeline) {
     const double s = std::cbrt(p.map.A.determinant());
     scale.push_back(std::abs(s / o.follow_scale - 1.0));
     rot.push_back(Eigen::AngleAxisd(Eigen::Matrix3d(p.map.A / s * o.follow_rotation.transpose())).angle() *
-                  180.0 / M_PI);
+                  180.0 / std::numbers::pi);
   }
   std::sort(rot.begin(), rot.end());
   std::sort(scale.begin(), scale.end());

@@ -3,6 +3,7 @@
 // spline rounds off, and refuses malformed input.
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -85,7 +86,7 @@ TEST(Smoothing, KeepsAnEdgeAtABreakpoint) {
     t.push_back(0.01 * i);
     clean.emplace_back(0.0, 0.0, -0.04 * std::max(0.0, std::abs(t.back() - 1.0) - 0.15));
     p.push_back(clean.back() + Eigen::Vector3d(g(rng), g(rng), g(rng)) +
-                0.3e-3 * std::sin(2 * M_PI * 9.0 * t.back()) * Eigen::Vector3d::UnitZ());
+                0.3e-3 * std::sin(2 * std::numbers::pi * 9.0 * t.back()) * Eigen::Vector3d::UnitZ());
   }
   const SmoothedPath with = smoothWithBreakpoints(t, p, {{0.85, 1}, {1.15, -1}});
   const SmoothedPath without = smoothWithBreakpoints(t, p, {});

@@ -3,6 +3,7 @@
 // (finite differences, fulcrum kept), and needle piercing through the trocar.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -324,7 +325,7 @@ TEST(NeedlePiercing, ThroughTheTrocarTheNeedleStaysOnItsArcAndStopsAtTheForceLim
     worst_fulcrum = std::max(worst_fulcrum, fe);
   }
   std::printf("[ needle ] turn %.1f deg in %.2f s: needle point off its arc %.2e m, fulcrum error %.2e m\n",
-              arc.totalAngle() * 180 / M_PI, arc.duration(), worst_arc, worst_fulcrum);
+              arc.totalAngle() * 180 / std::numbers::pi, arc.duration(), worst_arc, worst_fulcrum);
   EXPECT_LE(worst_arc, 1e-4);
   EXPECT_LE(worst_fulcrum, 1e-9);
   // The sampled twist is the derivative of the sampled pose.

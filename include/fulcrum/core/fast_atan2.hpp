@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <numbers>
 #include <type_traits>
 
 #include <Eigen/Core>
@@ -60,7 +61,7 @@ template <class Scalar>
     const double r = std::abs(y / x);
     if (!(r < 1e300) || !std::isfinite(y) || !std::isfinite(x) || y == 0.0) return std::atan2(y, x);
     double a = detail::atanNonNegative(r);
-    if (x < 0) a = (M_PI - a) + detail::kPiTail;
+    if (x < 0) a = (std::numbers::pi - a) + detail::kPiTail;
     return std::signbit(y) ? -a : a;
   }
 }
@@ -94,7 +95,7 @@ inline Packet atan2Packet(const Packet& y, const Packet& x) noexcept {
   const Packet a = ei::padd(base, ei::padd(ei::padd(ei::pmul(t, ei::pdiv(ei::pmul(z, p), q)), tail), t));
   // Elsewhere x < 0 (and x = −0, as atan2 has it: the sign bit) reflects: π − a.
   const Packet x_negative = ei::pandnot(ei::pcmp_lt(ei::por(one, ei::pand(x, sign)), zero), big);
-  const Packet b = ei::pselect(x_negative, ei::padd(ei::psub(ei::pset1<Packet>(M_PI), a), ei::pset1<Packet>(kPiTail)), a);
+  const Packet b = ei::pselect(x_negative, ei::padd(ei::psub(ei::pset1<Packet>(std::numbers::pi), a), ei::pset1<Packet>(kPiTail)), a);
   return ei::por(b, ei::pand(y, sign));  // b ≥ 0: the sign of y
 }
 

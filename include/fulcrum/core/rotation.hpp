@@ -1,5 +1,5 @@
 /// @file
-/// Rotations: short-path slerp, the SO(3) exponential and logarithm, axis-angle helpers.
+/// Rotations: short-path slerp, the SO(3) exponential and logarithm, axis-angle helpers, roll-pitch-yaw.
 #pragma once
 
 #include <cmath>
@@ -226,6 +226,40 @@ template <class Scalar>
     axis = omega / angle;
   }
   return Status::kOk;
+}
+
+/// Rotation matrix of roll-pitch-yaw angles: R = Rz(yaw)·Ry(pitch)·Rx(roll) (fixed axes x, y, z; MELFA's
+/// A, B, C and the `rpy_deg` of fulcrum's files). The one convention of the library; inverse of
+/// `toRollPitchYaw`.
+/// @param roll, pitch, yaw [rad]
+template <class Scalar>
+[[nodiscard]] inline Matrix3<Scalar> fromRollPitchYaw(Scalar roll, Scalar pitch, Scalar yaw) noexcept {
+  return (Eigen::AngleAxis<Scalar>(yaw, Vector3<Scalar>::UnitZ()) *
+          Eigen::AngleAxis<Scalar>(pitch, Vector3<Scalar>::UnitY()) *
+          Eigen::AngleAxis<Scalar>(roll, Vector3<Scalar>::UnitX()))
+      .toRotationMatrix();
+}
+
+/// Roll, pitch, yaw [rad] of a rotation matrix, R = Rz(yaw)·Ry(pitch)·Rx(roll): pitch in [−π/2, π/2]
+/// (from atan2 and hypot, so it stays accurate near ±π/2 where asin loses half the digits), roll and yaw
+/// in [−π, π]. Yaw is atan2(R₁₀, R₀₀), and roll is read from Rz(−yaw)·R, so that the three angles
+/// rebuild R to rounding everywhere, next to the gimbal lock too; at pitch = ±π/2 exactly (where only
+/// roll ∓ yaw is defined) yaw is 0. For a finite rotation matrix the result is finite.
+/// @return (roll, pitch, yaw)
+template <class Derived>
+[[nodiscard]] inline Vector3<typename Derived::Scalar> toRollPitchYaw(const Eigen::MatrixBase<Derived>& R) noexcept {
+  using std::atan2;
+  using std::cos;
+  using std::hypot;
+  using std::sin;
+  using Scalar = typename Derived::Scalar;
+  const Scalar c = hypot(R(0, 0), R(1, 0));  // |cos(pitch)|
+  const Scalar pitch = atan2(-R(2, 0), c);
+  const Scalar yaw = c > std::numeric_limits<Scalar>::epsilon() ? atan2(R(1, 0), R(0, 0)) : Scalar(0);
+  // Rz(−yaw)·R = Ry(pitch)·Rx(roll), whose second row is (0, cos roll, −sin roll).
+  const Scalar cy = cos(yaw), sy = sin(yaw);
+  const Scalar roll = atan2(sy * R(0, 2) - cy * R(1, 2), cy * R(1, 1) - sy * R(0, 1));
+  return Vector3<Scalar>(roll, pitch, yaw);
 }
 
 using Quaterniond = Quaternion<double>;  ///< `double` unit quaternion.

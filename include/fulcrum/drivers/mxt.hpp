@@ -19,17 +19,19 @@
 #pragma once
 
 #include <array>
-#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <numbers>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 #include "fulcrum/core/finite.hpp"
+#include "fulcrum/core/rotation.hpp"
 #include "fulcrum/core/status.hpp"
+#include "fulcrum/core/wire.hpp"
 #include "fulcrum/kinematics/opw.hpp"
 
 namespace fulcrum::drivers {
@@ -131,28 +133,12 @@ enum class MxtReject : std::uint8_t {
 
 namespace detail {
 
-inline void putU16(std::uint8_t* p, std::uint16_t v) noexcept {
-  p[0] = static_cast<std::uint8_t>(v & 0xFFU);
-  p[1] = static_cast<std::uint8_t>(v >> 8U);
-}
-inline void putU32(std::uint8_t* p, std::uint32_t v) noexcept {
-  for (int i = 0; i < 4; ++i)
-    p[i] = static_cast<std::uint8_t>((v >> (8U * static_cast<unsigned>(i))) & 0xFFU);
-}
-inline std::uint16_t getU16(const std::uint8_t* p) noexcept {
-  return static_cast<std::uint16_t>(p[0] | (static_cast<unsigned>(p[1]) << 8U));
-}
-inline std::uint32_t getU32(const std::uint8_t* p) noexcept {
-  std::uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(p[i]) << (8U * static_cast<unsigned>(i));
-  return v;
-}
-inline void putF32(std::uint8_t* p, float v) noexcept {
-  putU32(p, std::bit_cast<std::uint32_t>(v));
-}
-inline float getF32(const std::uint8_t* p) noexcept {
-  return std::bit_cast<float>(getU32(p));
-}
+using core::wire::getF32;
+using core::wire::getU16;
+using core::wire::getU32;
+using core::wire::putF32;
+using core::wire::putU16;
+using core::wire::putU32;
 
 inline bool finiteBlock(std::uint16_t type, const MxtData& d) noexcept {
   // Pose and joint blocks both open with eight float32 (the pose's flags follow as integers).
@@ -319,10 +305,10 @@ inline void flagsOf(const kinematics::OpwParameters<Scalar>& p, const kinematics
   std::uint32_t f = 0;
   if (front >= 0) f |= kFlagRight;
   if (std::sin(elbow) >= 0) f |= kFlagAbove;
-  if (std::remainder(th[4], Scalar(2 * M_PI)) >= 0) f |= kFlagNonFlip;
+  if (std::remainder(th[4], Scalar(2 * std::numbers::pi)) >= 0) f |= kFlagNonFlip;
   std::uint32_t turns = 0;
   for (int i = 0; i < 6; ++i) {
-    const long k = std::lround(std::floor((q(i) + Scalar(M_PI)) / Scalar(2 * M_PI)));
+    const long k = std::lround(std::floor((q(i) + Scalar(std::numbers::pi)) / Scalar(2 * std::numbers::pi)));
     turns |= (static_cast<std::uint32_t>(k) & 0xFU) << (4U * static_cast<unsigned>(i));
   }
   flg1 = f;
@@ -369,9 +355,8 @@ template <class Scalar>
   MxtPose out;
   for (int i = 0; i < 3; ++i)
     out.xyz[static_cast<std::size_t>(i)] = static_cast<float>(T.translation()(i) * 1000);
-  out.abc[0] = static_cast<float>(std::atan2(R(2, 1), R(2, 2)));
-  out.abc[1] = static_cast<float>(std::atan2(-R(2, 0), std::hypot(R(0, 0), R(1, 0))));
-  out.abc[2] = static_cast<float>(std::atan2(R(1, 0), R(0, 0)));
+  const core::Vector3<Scalar> abc = core::toRollPitchYaw(R);
+  for (int i = 0; i < 3; ++i) out.abc[static_cast<std::size_t>(i)] = static_cast<float>(abc(i));
   out.flg1 = f1;
   out.flg2 = f2;
   pose = out;
@@ -395,10 +380,7 @@ template <class Scalar>
     if (!std::isfinite(v)) return Status::kNonFiniteInput;
   }
   core::Isometry3<Scalar> T = core::Isometry3<Scalar>::Identity();
-  T.linear() = (Eigen::AngleAxis<Scalar>(Scalar(pose.abc[2]), core::Vector3<Scalar>::UnitZ()) *
-                Eigen::AngleAxis<Scalar>(Scalar(pose.abc[1]), core::Vector3<Scalar>::UnitY()) *
-                Eigen::AngleAxis<Scalar>(Scalar(pose.abc[0]), core::Vector3<Scalar>::UnitX()))
-                   .toRotationMatrix();
+  T.linear() = core::fromRollPitchYaw(Scalar(pose.abc[0]), Scalar(pose.abc[1]), Scalar(pose.abc[2]));
   T.translation() << Scalar(pose.xyz[0]) / 1000, Scalar(pose.xyz[1]) / 1000, Scalar(pose.xyz[2]) / 1000;
   kinematics::OpwSolutions<Scalar> sol;
   if (const Status s = kinematics::inverse(p, T, sol); s != Status::kOk) return s;
@@ -411,7 +393,7 @@ template <class Scalar>
     for (int i = 0; i < 6; ++i) {
       const std::uint32_t nib = (pose.flg2 >> (4U * static_cast<unsigned>(i))) & 0xFU;
       const int turns = nib >= 8U ? static_cast<int>(nib) - 16 : static_cast<int>(nib);
-      out(i) += Scalar(2 * M_PI) * Scalar(turns);
+      out(i) += Scalar(2 * std::numbers::pi) * Scalar(turns);
     }
     q = out;
     return Status::kOk;

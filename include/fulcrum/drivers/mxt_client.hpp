@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 #include <mutex>
+#include <numbers>
 #include <string>
 #include <thread>
 
@@ -475,7 +476,7 @@ class SimulatedMxtController {
       // 2^18 pulses per motor turn through a 1:100 gear: a nominal resolution for the twin.
       for (int i = 0; i < 6; ++i)
         pulses[static_cast<std::size_t>(i)] =
-            static_cast<std::int32_t>(std::lround(q_(i) / (2 * M_PI) * 262144.0 * 100.0));
+            static_cast<std::int32_t>(std::lround(q_(i) / (2 * std::numbers::pi) * 262144.0 * 100.0));
       packPulses(pulses, d);
     } else {
       std::array<float, 8> j{};

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <Eigen/Core>
 
@@ -27,7 +28,7 @@ using Vector4 = Eigen::Vector4d;  ///< roll, pitch, yaw, jaw (or four actuators)
 struct WristServoOptions {
   kinematics::JointLimits<double, 4> limits =
       kinematics::InstrumentParametersd{}.limits;  ///< joint limits [rad]
-  double motor_speed = 2 * M_PI;                   ///< largest motor speed [rad/s]
+  double motor_speed = 2 * std::numbers::pi;                   ///< largest motor speed [rad/s]
   double bandwidth = 40.0;                         ///< motor position loop bandwidth [rad/s]
   double cable_stiffness = 0.8;                    ///< cable stiffness at each joint [N·m/rad]
   double joint_inertia = 2e-6;                     ///< [kg·m²]

@@ -237,9 +237,10 @@ class Arm {
                                  Scalar dt, ArmJoints<Scalar>& q_next) const noexcept {
     if (!core::allFinite(w_world, insertion, dt)) return Status::kNonFiniteInput;
     if (dt < Scalar(0)) return Status::kInvalidArgument;
-    Isometry3<Scalar> T_tip, T_mount;
-    if (const Status s = forward(q, T_tip); s != Status::kOk) return s;
-    if (const Status s = mountPose(q, T_mount); s != Status::kOk) return s;
+    Isometry3<Scalar> T_mount;
+    InstrumentFrames<Scalar> fr;
+    if (const Status s = mountAndInstrument(q, T_mount, fr); s != Status::kOk) return s;
+    const Isometry3<Scalar> T_tip = T_mount * fr.T_mount_tip;
     const Scalar angle = w_world.norm() * dt;
     const Matrix3<Scalar> R = angle > Scalar(0) ? Matrix3<Scalar>(Eigen::AngleAxis<Scalar>(angle, w_world.normalized()))
                                                 : Matrix3<Scalar>::Identity();

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <type_traits>
 
 #include <Eigen/Core>
@@ -41,8 +42,8 @@ struct JointLimits {
                                                const std::array<Scalar, N>& upper_deg) noexcept {
     JointLimits l;
     for (int i = 0; i < N; ++i) {
-      l.lower(i) = lower_deg[i] * Scalar(M_PI / 180.0);
-      l.upper(i) = upper_deg[i] * Scalar(M_PI / 180.0);
+      l.lower(i) = lower_deg[i] * Scalar(std::numbers::pi / 180.0);
+      l.upper(i) = upper_deg[i] * Scalar(std::numbers::pi / 180.0);
     }
     return l;
   }
@@ -78,7 +79,7 @@ template <class Scalar, int N>
 template <class Scalar>
 [[nodiscard]] inline bool nearestCopyInLimits(Scalar angle, Scalar seed, Scalar lower, Scalar upper, Scalar& out,
                                               Scalar tolerance = JointLimits<Scalar, 1>::kSnapTolerance) noexcept {
-  constexpr Scalar kTwoPi = Scalar(2 * M_PI);
+  constexpr Scalar kTwoPi = Scalar(2 * std::numbers::pi);
   const Scalar lo = lower - tolerance, hi = upper + tolerance;
   // Round to the nearest turn with a cast (no libm call on this hot path); |seed − angle| is bounded
   // by the joint ranges in practice, far inside the range of long.
@@ -130,7 +131,7 @@ template <class Scalar>
   int best = -1;
   Scalar best_cost = std::numeric_limits<Scalar>::infinity();
   JointVector<Scalar> best_q;
-  constexpr Scalar kPi = Scalar(M_PI);
+  constexpr Scalar kPi = Scalar(std::numbers::pi);
   constexpr Scalar kTol = JointLimits<Scalar, 6>::kSnapTolerance;
   // A range (with the tolerance) strictly inside (−π, π) holds no other 2π copy of an angle in
   // (−π, π]: a bounds check suffices.

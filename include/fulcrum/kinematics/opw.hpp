@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <type_traits>
 
@@ -83,7 +84,7 @@ void validate(const OpwParameters<Scalar>& p) {
   if (p.c4 < 0) throw InvalidInput("OpwParameters.c4", "must not be negative");
   for (int i = 0; i < 6; ++i) {
     const std::string item = "OpwParameters joint " + std::to_string(i + 1);
-    if (!(std::abs(p.offsets[i]) <= Scalar(2 * M_PI))) throw InvalidInput(item, "offset must be finite, |offset| <= 2 pi");
+    if (!(std::abs(p.offsets[i]) <= Scalar(2 * std::numbers::pi))) throw InvalidInput(item, "offset must be finite, |offset| <= 2 pi");
     if (p.signs[i] != Scalar(1) && p.signs[i] != Scalar(-1)) throw InvalidInput(item, "sign must be +1 or -1");
   }
 }
@@ -154,7 +155,7 @@ template <class Scalar>
   bool ok = p.c2 > 0 && (p.c3 > 0 || p.a2 != 0) && p.c4 >= 0;
   for (int i = 0; i < 6; ++i) {
     zero += Scalar(0) * p.offsets[i] + Scalar(0) * p.signs[i];
-    ok = ok && std::abs(p.offsets[i]) <= Scalar(2 * M_PI) && std::abs(p.signs[i]) == Scalar(1);
+    ok = ok && std::abs(p.offsets[i]) <= Scalar(2 * std::numbers::pi) && std::abs(p.signs[i]) == Scalar(1);
   }
   if (!(zero == Scalar(0))) return Status::kNonFiniteInput;
   return ok ? Status::kOk : Status::kInvalidArgument;
@@ -163,8 +164,8 @@ template <class Scalar>
 /// a wrapped to (−π, π]; |a| ≤ 5π (atan2 output ± π plus an offset validated to |offset| ≤ 2π).
 template <class Scalar>
 inline Scalar wrapAngle(Scalar a) noexcept {
-  constexpr Scalar kPi = Scalar(M_PI);
-  constexpr Scalar kTwoPi = Scalar(2 * M_PI);
+  constexpr Scalar kPi = Scalar(std::numbers::pi);
+  constexpr Scalar kTwoPi = Scalar(2 * std::numbers::pi);
   while (a > kPi) a -= kTwoPi;
   while (a <= -kPi) a += kTwoPi;
   return a;
@@ -177,8 +178,8 @@ inline void wrapAngles(Scalar (&a)[N]) noexcept {
   namespace ei = Eigen::internal;
   using Packet = typename ei::packet_traits<Scalar>::type;
   constexpr int kSize = ei::packet_traits<Scalar>::size;
-  const Packet pi = ei::pset1<Packet>(Scalar(M_PI)), minus_pi = ei::pset1<Packet>(Scalar(-M_PI));
-  const Packet two_pi = ei::pset1<Packet>(Scalar(2 * M_PI));
+  const Packet pi = ei::pset1<Packet>(Scalar(std::numbers::pi)), minus_pi = ei::pset1<Packet>(Scalar(-std::numbers::pi));
+  const Packet two_pi = ei::pset1<Packet>(Scalar(2 * std::numbers::pi));
   int i = 0;
   for (; i + kSize <= N; i += kSize) {
     Packet v = ei::ploadu<Packet>(a + i);
@@ -496,7 +497,7 @@ template <class Scalar>
   core::fastAtan2Batch(ang_y, ang_x, angle);
 
   // Controller angles sign·(θ + offset) of all 8 branches, wrapped together.
-  constexpr Scalar kPi = Scalar(M_PI);
+  constexpr Scalar kPi = Scalar(std::numbers::pi);
   Scalar qs[48];  // branch i, joint m at 6i + m
   for (int j = 0; j < 4; ++j) {
     const int s = j / 2;

@@ -6,10 +6,10 @@
 
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <string_view>
 
-#include "fulcrum/core/finite.hpp"
 #include "fulcrum/core/invalid_input.hpp"
 
 #include "fulcrum/kinematics/joint_limits.hpp"
@@ -66,7 +66,7 @@ template <class Scalar>
   p.c2 = Scalar(0.705);
   p.c3 = Scalar(0.755);
   p.c4 = Scalar(0.085);
-  p.offsets[2] = Scalar(-M_PI / 2);
+  p.offsets[2] = Scalar(-std::numbers::pi / 2);
   return p;
 }
 
@@ -80,7 +80,7 @@ template <class Scalar>
   p.c2 = Scalar(0.315);
   p.c3 = Scalar(0.365);
   p.c4 = Scalar(0.080);
-  p.offsets[1] = Scalar(-M_PI / 2);
+  p.offsets[1] = Scalar(-std::numbers::pi / 2);
   p.signs[0] = Scalar(-1);
   p.signs[3] = Scalar(-1);
   p.signs[5] = Scalar(-1);
@@ -97,7 +97,7 @@ template <class Scalar>
   p.c2 = Scalar(0.225);
   p.c3 = Scalar(0.225);
   p.c4 = Scalar(0.065);
-  p.offsets[2] = Scalar(-M_PI / 2);
+  p.offsets[2] = Scalar(-std::numbers::pi / 2);
   return p;
 }
 
@@ -112,7 +112,7 @@ template <class Scalar>
   p.c2 = Scalar(1.075);
   p.c3 = Scalar(1.280);
   p.c4 = Scalar(0.235);
-  p.offsets[2] = Scalar(-M_PI / 2);
+  p.offsets[2] = Scalar(-std::numbers::pi / 2);
   return p;
 }
 
@@ -128,20 +128,20 @@ template <class Scalar>
 /// before connecting hardware (docs/system.md).
 template <class Scalar>
 [[nodiscard]] JointVector<Scalar> makeRv6slRatedSpeed() {
-  return (JointVector<Scalar>() << 401, 321, 337, 352, 450, 660).finished() * Scalar(M_PI / 180.0);
+  return (JointVector<Scalar>() << 401, 321, 337, 352, 450, 660).finished() * Scalar(std::numbers::pi / 180.0);
 }
 
 /// The MELFA controllers' home posture: J3 = J5 = 90°, the others 0 (structural flags 7) [rad].
 template <class Scalar>
 [[nodiscard]] JointVector<Scalar> makeMelfaHome() {
-  return (JointVector<Scalar>() << 0, 0, Scalar(M_PI / 2), 0, Scalar(M_PI / 2), 0).finished();
+  return (JointVector<Scalar>() << 0, 0, Scalar(std::numbers::pi / 2), 0, Scalar(std::numbers::pi / 2), 0).finished();
 }
 
 /// Joint speeds used for the non-Mitsubishi sets: 180 °/s on J1–J3, 360 °/s on J4–J6. Not any
 /// vendor's values (as `makeGenericLimits`).
 template <class Scalar>
 [[nodiscard]] JointVector<Scalar> makeGenericRatedSpeed() {
-  return (JointVector<Scalar>() << 180, 180, 180, 360, 360, 360).finished() * Scalar(M_PI / 180.0);
+  return (JointVector<Scalar>() << 180, 180, 180, 360, 360, 360).finished() * Scalar(std::numbers::pi / 180.0);
 }
 
 /// One industrial arm, as every part of fulcrum that needs it sees it: the kinematics (`Arm`), the

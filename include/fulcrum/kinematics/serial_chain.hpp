@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <numbers>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -210,7 +211,7 @@ template <class Scalar, int N>
 /// (identity base and tool transforms; the tests check equal FK to 1e-12 m).
 template <class Scalar>
 [[nodiscard]] DhChain<Scalar, 6> makeRv6slDh() {
-  constexpr Scalar kDeg = Scalar(M_PI / 180.0);
+  constexpr Scalar kDeg = Scalar(std::numbers::pi / 180.0);
   DhChain<Scalar, 6> c;
   const Scalar d[6] = {0.350, 0, 0, 0.425, 0, 0.085};
   const Scalar a[6] = {0.085, 0.380, 0.100, 0, 0, 0};

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fulcrum/core/invalid_input.hpp"
+#include "fulcrum/core/rotation.hpp"
 #include "fulcrum/core/twist.hpp"
 #include "fulcrum/io/json.hpp"
 #include "fulcrum/kinematics/arm.hpp"
@@ -133,7 +135,7 @@ struct SystemConfig {
       a.tool = s.tool;
       const double yaw = std::atan2(s.fy - s.by, s.fx - s.bx);
       a.T_world_base.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                                 Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
+                                 Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()))
                                     .toRotationMatrix();
       a.T_world_base.translation() << s.bx, s.by, 1.2;
       a.trocar.p_world_fulcrum << s.fx, s.fy, 0.0;
@@ -166,11 +168,8 @@ inline Isometry3<double> pose(const io::JsonDocument& doc, const io::Json& j, co
   Isometry3<double> T = Isometry3<double>::Identity();
   T.translation() = vector3(doc, doc.at(j, "position", path), path + ".position");
   if (const io::Json* rpy_deg = io::JsonDocument::find(j, "rpy_deg")) {
-    const Eigen::Vector3d rpy = vector3(doc, *rpy_deg, path + ".rpy_deg") * (M_PI / 180.0);
-    T.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                  Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                  Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                     .toRotationMatrix();
+    const Eigen::Vector3d rpy = vector3(doc, *rpy_deg, path + ".rpy_deg") * (std::numbers::pi / 180.0);
+    T.linear() = core::fromRollPitchYaw(rpy.x(), rpy.y(), rpy.z());
   }
   return T;
 }
@@ -234,13 +233,9 @@ inline nlohmann::json robotJson(const RobotModel& m) {
 }
 
 inline nlohmann::json poseJson(const Isometry3<double>& T) {
-  const Eigen::Matrix3d R = T.linear();
-  // R = Rz(y)·Ry(p)·Rx(r)
-  const double p = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
-  const double r = std::atan2(R(2, 1), R(2, 2));
-  const double y = std::atan2(R(1, 0), R(0, 0));
+  const Eigen::Vector3d rpy = core::toRollPitchYaw(T.linear()) * (180.0 / std::numbers::pi);
   const Eigen::Vector3d t = T.translation();
-  return {{"position", {t.x(), t.y(), t.z()}}, {"rpy_deg", {r * 180 / M_PI, p * 180 / M_PI, y * 180 / M_PI}}};
+  return {{"position", {t.x(), t.y(), t.z()}}, {"rpy_deg", {rpy.x(), rpy.y(), rpy.z()}}};
 }
 
 }  // namespace detail

@@ -8,7 +8,6 @@
 #include <sodium.h>
 
 #include <array>
-#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -16,11 +15,9 @@
 
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/status.hpp"
+#include "fulcrum/core/wire.hpp"
 
 namespace fulcrum::net {
-
-static_assert(std::endian::native == std::endian::little,
-              "fulcrum::net writes little-endian wire formats with memcpy");
 
 /// A 256-bit key.
 using Key = std::array<std::uint8_t, 32>;
@@ -92,7 +89,7 @@ class PacketSealer {
     out[1] = PacketLayout::kVersion;
     out[2] = static_cast<std::uint8_t>(direction_);
     out[3] = kind;
-    std::memcpy(out + 4, &seq, 8);
+    core::wire::putU64(out + 4, seq);
     const auto nonce = makeNonce(direction_, seq);
     unsigned long long clen = 0;
     crypto_aead_chacha20poly1305_ietf_encrypt(out + PacketLayout::kHeader, &clen, payload, size, out,
@@ -110,7 +107,7 @@ class PacketSealer {
                                                               std::uint64_t seq) noexcept {
     std::array<std::uint8_t, 12> n{};
     n[0] = static_cast<std::uint8_t>(direction);
-    std::memcpy(n.data() + 4, &seq, 8);
+    core::wire::putU64(n.data() + 4, seq);
     return n;
   }
 
@@ -168,8 +165,7 @@ class PacketOpener {
       ++counters_.malformed;
       return core::Status::kCapacityExceeded;
     }
-    std::uint64_t seq = 0;
-    std::memcpy(&seq, packet + 4, 8);
+    const std::uint64_t seq = core::wire::getU64(packet + 4);
     if (seq == 0 || (newest_ >= kWindow && seq <= newest_ - kWindow)) {
       // Cheap pre-check before the MAC; counted once authentic status is unknown, so as too old.
       ++counters_.too_old;

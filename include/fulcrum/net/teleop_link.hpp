@@ -11,12 +11,12 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 
 #include <Eigen/Core>
 
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/status.hpp"
+#include "fulcrum/core/wire.hpp"
 #include "fulcrum/net/secure_channel.hpp"
 
 namespace fulcrum::net {
@@ -48,7 +48,7 @@ enum class MessageKind : std::uint8_t {
   kReport = 2,   ///< `ReportMessage`
 };
 
-/// Fixed little-endian encodings (`static constexpr kSize` bytes, `encode`, `decode`).
+/// Fixed little-endian encodings (`static constexpr kSize` bytes, `encode`, `decode`) through `core::wire`.
 template <class M>
 struct Wire;
 
@@ -60,11 +60,11 @@ struct Wire<CommandMessage> {
   /// @param m message
   /// @param out kSize bytes
   static void encode(const CommandMessage& m, std::uint8_t* out) noexcept {
-    std::memcpy(out, &m.stamp, 8);
-    std::memcpy(out + 8, &m.time, 8);
-    std::memcpy(out + 16, m.position.data(), 24);
-    std::memcpy(out + 40, m.velocity.data(), 24);
-    std::memcpy(out + 64, &m.grip, 8);
+    core::wire::putU64(out, m.stamp);
+    core::wire::putF64(out + 8, m.time);
+    core::wire::putF64(out + 16, m.position);
+    core::wire::putF64(out + 40, m.velocity);
+    core::wire::putF64(out + 64, m.grip);
     out[72] = static_cast<std::uint8_t>((m.clutch ? 1 : 0) | (m.estop ? 2 : 0));
   }
   /// @param in kSize bytes
@@ -72,11 +72,11 @@ struct Wire<CommandMessage> {
   /// @return `kMalformed` (unknown flag bits), `kNonFiniteInput`
   static core::Status decode(const std::uint8_t* in, CommandMessage& m) noexcept {
     CommandMessage c;
-    std::memcpy(&c.stamp, in, 8);
-    std::memcpy(&c.time, in + 8, 8);
-    std::memcpy(c.position.data(), in + 16, 24);
-    std::memcpy(c.velocity.data(), in + 40, 24);
-    std::memcpy(&c.grip, in + 64, 8);
+    c.stamp = core::wire::getU64(in);
+    c.time = core::wire::getF64(in + 8);
+    core::wire::getF64(in + 16, c.position);
+    core::wire::getF64(in + 40, c.velocity);
+    c.grip = core::wire::getF64(in + 64);
     if ((in[72] & ~3U) != 0) return core::Status::kMalformed;
     c.clutch = (in[72] & 1U) != 0;
     c.estop = (in[72] & 2U) != 0;
@@ -96,10 +96,10 @@ struct Wire<ReportMessage> {
   /// @param m message
   /// @param out kSize bytes
   static void encode(const ReportMessage& m, std::uint8_t* out) noexcept {
-    std::memcpy(out, &m.echo, 8);
-    std::memcpy(out + 8, &m.time, 8);
-    std::memcpy(out + 16, m.force.data(), 24);
-    std::memcpy(out + 40, m.position.data(), 24);
+    core::wire::putU64(out, m.echo);
+    core::wire::putF64(out + 8, m.time);
+    core::wire::putF64(out + 16, m.force);
+    core::wire::putF64(out + 40, m.position);
     out[64] = m.state;
     out[65] = m.estop ? 1 : 0;
   }
@@ -108,10 +108,10 @@ struct Wire<ReportMessage> {
   /// @return `kMalformed` (unknown state or flag), `kNonFiniteInput`
   static core::Status decode(const std::uint8_t* in, ReportMessage& m) noexcept {
     ReportMessage r;
-    std::memcpy(&r.echo, in, 8);
-    std::memcpy(&r.time, in + 8, 8);
-    std::memcpy(r.force.data(), in + 16, 24);
-    std::memcpy(r.position.data(), in + 40, 24);
+    r.echo = core::wire::getU64(in);
+    r.time = core::wire::getF64(in + 8);
+    core::wire::getF64(in + 16, r.force);
+    core::wire::getF64(in + 40, r.position);
     r.state = in[64];
     if (r.state > 4 || in[65] > 1) return core::Status::kMalformed;
     r.estop = in[65] != 0;

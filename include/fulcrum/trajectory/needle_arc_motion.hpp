@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -28,7 +29,7 @@ namespace fulcrum::trajectory {
 template <class Scalar>
 struct CircularNeedle {
   Scalar radius = Scalar(0.008);                     ///< [m] (> 0)
-  Scalar arc_angle = Scalar(3) * Scalar(M_PI) / 4;   ///< angular length of the needle, 3/8 circle [rad]
+  Scalar arc_angle = Scalar(3) * Scalar(std::numbers::pi) / 4;   ///< angular length of the needle, 3/8 circle [rad]
   Isometry3<Scalar> T_tip_needle = Isometry3<Scalar>::Identity();  ///< needle frame in the tool-tip frame
 
   /// The needle's point in the tool-tip frame [m].
@@ -121,7 +122,7 @@ class NeedleArcMotion {
       throw InvalidInput("NeedleArcMotion.surface_normal", "the needle's point must enter the tissue (not tangentially)");
     }
     Scalar phi_exit = Scalar(2) * std::atan2(b, a);
-    if (phi_exit <= Scalar(0)) phi_exit += Scalar(2) * Scalar(M_PI);
+    if (phi_exit <= Scalar(0)) phi_exit += Scalar(2) * Scalar(std::numbers::pi);
     exit_angle_ = phi_exit;
     bite_depth_ = -needle.radius * (a * (std::cos(phi_exit / 2) - Scalar(1)) + b * std::sin(phi_exit / 2));
     exit_ = pointAt(phi_exit);
