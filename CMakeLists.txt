@@ -35,7 +35,7 @@ configure_file(cmake/version.hpp.in "${FULCRUM_GENERATED_INCLUDE_DIR}/fulcrum/co
 # ---------------------------------------------------------------------------------------------------
 # One INTERFACE target per module, linking what its headers include (scripts/module_graph.py --check,
 # CTest docs.module_graph, keeps the two equal; the graph is drawn in docs/index.md).
-set(FULCRUM_MODULES core kinematics trajectory fem io task skill vision haptics net drivers)
+set(FULCRUM_MODULES core kinematics trajectory fem io task skill vision haptics net drivers sim)
 set(fulcrum_deps_core Eigen3::Eigen)
 set(fulcrum_deps_kinematics fulcrum_core fulcrum_io)
 set(fulcrum_deps_trajectory fulcrum_core)
@@ -45,8 +45,11 @@ set(fulcrum_deps_task fulcrum_core fulcrum_io)
 set(fulcrum_deps_skill fulcrum_task fulcrum_trajectory fulcrum_kinematics fulcrum_io)
 set(fulcrum_deps_vision fulcrum_core fulcrum_kinematics)
 set(fulcrum_deps_haptics fulcrum_core)
-set(fulcrum_deps_net fulcrum_core fulcrum_haptics PkgConfig::SODIUM)
+set(fulcrum_deps_net fulcrum_core PkgConfig::SODIUM)
 set(fulcrum_deps_drivers fulcrum_core fulcrum_kinematics fulcrum_vision fulcrum_net yaml-cpp Threads::Threads)
+# Simulations and test doubles: a leaf no library module includes (scripts/module_graph.py checks it).
+set(fulcrum_deps_sim fulcrum_core fulcrum_kinematics fulcrum_io fulcrum_skill fulcrum_vision fulcrum_haptics
+  fulcrum_net fulcrum_drivers Threads::Threads)
 
 foreach(module IN LISTS FULCRUM_MODULES)
   add_library(fulcrum_${module} INTERFACE)
@@ -60,11 +63,14 @@ foreach(module IN LISTS FULCRUM_MODULES)
   target_link_libraries(fulcrum_${module} INTERFACE ${fulcrum_deps_${module}})
 endforeach()
 
+# fulcrum::fulcrum (fulcrum/fulcrum.hpp): every module that ships to a robot; `sim` is linked by name.
 add_library(fulcrum_fulcrum INTERFACE)
 add_library(fulcrum::fulcrum ALIAS fulcrum_fulcrum)
 set_target_properties(fulcrum_fulcrum PROPERTIES EXPORT_NAME fulcrum)
 foreach(module IN LISTS FULCRUM_MODULES)
-  target_link_libraries(fulcrum_fulcrum INTERFACE fulcrum_${module})
+  if(NOT module STREQUAL "sim")
+    target_link_libraries(fulcrum_fulcrum INTERFACE fulcrum_${module})
+  endif()
 endforeach()
 
 # ---------------------------------------------------------------------------------------------------

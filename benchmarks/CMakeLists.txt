@@ -38,14 +38,16 @@ endif()
 
 fulcrum_add_benchmark(fulcrum_bench_fem fem fem/bench_fem.cpp)
 fulcrum_add_benchmark(fulcrum_bench_haptics haptics haptics/bench_haptics.cpp)
+target_link_libraries(fulcrum_bench_haptics PRIVATE fulcrum::sim)
 fulcrum_add_benchmark(fulcrum_bench_net net net/bench_net.cpp)
 fulcrum_add_benchmark(fulcrum_bench_io io io/bench_io.cpp)
 fulcrum_add_benchmark(fulcrum_bench_skill skill skill/bench_skill.cpp)
 target_compile_definitions(fulcrum_bench_skill PRIVATE FULCRUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(fulcrum_bench_skill PRIVATE fulcrum::sim)
 
 # The teleoperation comparison table of docs/haptics.md (a program, not a Google Benchmark).
 add_executable(fulcrum_teleop_table haptics/teleop_table.cpp)
-target_link_libraries(fulcrum_teleop_table PRIVATE fulcrum::haptics fulcrum::fem fulcrum_warnings)
+target_link_libraries(fulcrum_teleop_table PRIVATE fulcrum::sim fulcrum::fem fulcrum_warnings)
 if(FULCRUM_BUILD_TESTS)
   add_test(NAME benchmark.teleop_table_smoke COMMAND fulcrum_teleop_table --seeds 1)
   set_tests_properties(benchmark.teleop_table_smoke PROPERTIES LABELS haptics TIMEOUT 600)

@@ -34,7 +34,7 @@ if(FULCRUM_BUILD_TESTS)
   set_tests_properties(example.plan_knot_tying PROPERTIES LABELS example)
 endif()
 
-fulcrum_add_example(fulcrum-visual-servoing MODULES vision trajectory SOURCES visual_servoing/main.cpp)
+fulcrum_add_example(fulcrum-visual-servoing MODULES vision trajectory sim SOURCES visual_servoing/main.cpp)
 if(FULCRUM_BUILD_TESTS)
   add_test(NAME example.visual_servoing
     COMMAND fulcrum-visual-servoing --runs 20 --out ${CMAKE_CURRENT_BINARY_DIR}/visual-servoing-test)
@@ -47,12 +47,12 @@ if(FULCRUM_BUILD_TESTS)
   set_tests_properties(example.incision PROPERTIES LABELS example)
 endif()
 
-fulcrum_add_example(fulcrum-teleop MODULES net haptics SOURCES teleop/main.cpp)
+fulcrum_add_example(fulcrum-teleop MODULES net haptics sim SOURCES teleop/main.cpp)
 if(FULCRUM_BUILD_TESTS)
   add_test(NAME example.teleop COMMAND fulcrum-teleop --seconds 3)
   set_tests_properties(example.teleop PROPERTIES LABELS example TIMEOUT 60)
 endif()
-fulcrum_add_example(fulcrum-udp-relay MODULES net SOURCES teleop/relay_main.cpp)
+fulcrum_add_example(fulcrum-udp-relay MODULES net sim SOURCES teleop/relay_main.cpp)
 if(FULCRUM_BUILD_TESTS)
   add_test(NAME example.udp_relay COMMAND fulcrum-udp-relay --master-port 47811 --slave-port 47812 --rtt 0.05 --loss 0.01 --seconds 0.3)
   add_test(NAME example.udp_relay_options COMMAND fulcrum-udp-relay --master-port 0 --slave-port 1)
@@ -60,7 +60,7 @@ if(FULCRUM_BUILD_TESTS)
   set_tests_properties(example.udp_relay_options PROPERTIES LABELS example WILL_FAIL TRUE)
 endif()
 
-fulcrum_add_example(fulcrum-segment MODULES skill io SOURCES knot_tying/segment_main.cpp)
+fulcrum_add_example(fulcrum-segment MODULES skill io sim SOURCES knot_tying/segment_main.cpp)
 target_compile_definitions(fulcrum-segment PRIVATE
   FULCRUM_SEGMENTER_MODEL="${PROJECT_SOURCE_DIR}/data/skill/jigsaws_boundary_scorer.json")
 fulcrum_add_example(fulcrum-train-segmenter MODULES skill SOURCES knot_tying/train_segmenter_main.cpp)
@@ -105,7 +105,7 @@ if(FULCRUM_BUILD_TESTS)
   endif()
 endif()
 
-fulcrum_add_example(fulcrum-knot-tying MODULES skill io kinematics task SOURCES knot_tying/knot_tying_main.cpp)
+fulcrum_add_example(fulcrum-knot-tying MODULES skill io kinematics task sim SOURCES knot_tying/knot_tying_main.cpp)
 target_compile_definitions(fulcrum-knot-tying PRIVATE FULCRUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(FULCRUM_BUILD_TESTS)
   add_test(NAME example.knot_tying COMMAND fulcrum-knot-tying --rate 30 --out ${CMAKE_CURRENT_BINARY_DIR}/knot-tying-test)
@@ -113,7 +113,7 @@ if(FULCRUM_BUILD_TESTS)
 endif()
 
 # The main demo: the four-arm system on simulated hardware over UDP loopback (README's first command).
-fulcrum_add_example(fulcrum-demo MODULES drivers skill haptics net trajectory vision
+fulcrum_add_example(fulcrum-demo MODULES drivers skill haptics net trajectory vision sim
   SOURCES system/demo_main.cpp system/demo_incision.cpp system/demo_knot_tying.cpp system/demo_vision.cpp)
 target_compile_definitions(fulcrum-demo PRIVATE FULCRUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(FULCRUM_BUILD_TESTS)
@@ -139,5 +139,5 @@ if(FULCRUM_HAVE_OPENHAPTICS AND FULCRUM_OPENHAPTICS_HD)
   target_link_libraries(fulcrum-phantom-check PRIVATE ${FULCRUM_OPENHAPTICS_HD})
 else()
   message(STATUS "OpenHaptics (HD/hd.h, libHD) not found: the PHANToM adapter fulcrum-phantom-check is not built; "
-                 "the simulated device (fulcrum/drivers/haptic_device.hpp) stands in")
+                 "the simulated device (fulcrum/sim/haptic_device.hpp) stands in")
 endif()

@@ -9,6 +9,8 @@ the modules and outside libraries it includes. From them:
                                      includes a module or library its CMake target (fulcrum_deps_<m>
                                      in CMakeLists.txt) does not link, directly or through the modules
                                      it links, when a target links a module no header of it includes,
+                                     when a library module includes `sim` (simulations and test
+                                     doubles are a leaf: nothing that ships to a robot includes them),
                                      or when docs/index.md's block is not the one printed
   scripts/module_graph.py --write    rewrites docs/index.md's block
 
@@ -142,6 +144,8 @@ def main(argv):
         for lib in sorted(inc[m][1]):
             if lib not in linked:
                 problems.append(f"{m} includes {lib}'s headers but fulcrum_{m} does not link {lib}")
+        if m != "sim" and "sim" in inc[m][0]:
+            problems.append(f"{m} includes fulcrum/sim/: simulations never enter a library module")
         for d in deps[m]:
             if d.startswith("fulcrum_") and d.removeprefix("fulcrum_") not in inc[m][0]:
                 problems.append(f"fulcrum_{m} links {d}, which no header of {m} includes")

@@ -22,6 +22,7 @@ add_subdirectory(fem)
 add_subdirectory(haptics)
 add_subdirectory(net)
 add_subdirectory(drivers)
+add_subdirectory(sim)
 add_subdirectory(fuzz)
 
 # ---- header self-containment: one generated TU per public header, including only that header ----

@@ -9,10 +9,12 @@
 
 #include "bench_support.hpp"
 #include "fulcrum/haptics.hpp"
+#include "fulcrum/sim/delay_channel.hpp"
 
 namespace {
 
 using namespace fulcrum::haptics;  // NOLINT(google-build-using-namespace): benchmark TU only
+using namespace fulcrum::sim;  // NOLINT(google-build-using-namespace): benchmark TU only
 
 void BM_IncisionForce(benchmark::State& state) {
   const IncisionForceModel<double> model({150.0, 4000.0, 0.5}, 0.01);

@@ -17,10 +17,11 @@
 
 #include "fulcrum/fem/mesh.hpp"
 #include "fulcrum/fem/xfem_body.hpp"
-#include "fulcrum/haptics/teleoperation.hpp"
+#include "fulcrum/sim/teleoperation.hpp"
 
 using namespace fulcrum;
 using namespace fulcrum::haptics;
+using namespace fulcrum::sim;
 
 namespace {
 

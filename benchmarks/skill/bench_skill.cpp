@@ -14,10 +14,12 @@
 #include "bench_support.hpp"
 #include "fulcrum/skill.hpp"
 #include "fulcrum/task/task_file.hpp"
+#include "fulcrum/sim/synthetic.hpp"
 
 namespace {
 
 using namespace fulcrum::skill;  // NOLINT(google-build-using-namespace): benchmark TU only
+using namespace fulcrum::sim;  // NOLINT(google-build-using-namespace): benchmark TU only
 
 void BM_DetectDwells(benchmark::State& state) {
   SyntheticOptions o;

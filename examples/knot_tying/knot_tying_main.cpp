@@ -18,18 +18,20 @@
 #include <fulcrum/io.hpp>
 #include <fulcrum/kinematics.hpp>
 #include <fulcrum/skill.hpp>
+#include <fulcrum/sim/synthetic.hpp>
 #include <fulcrum/task.hpp>
 
 namespace fs = fulcrum::skill;
+namespace fsim = fulcrum::sim;
 
 int main(int argc, char** argv) {
   bool figures = true;
   std::string out = "out/knot_tying",
               task_path = FULCRUM_SOURCE_DIR "/examples/knot_tying/demonstration3.task.json";
-  fs::SyntheticOptions o;
+  fsim::SyntheticOptions o;
   o.rate = 100.0;
   o.noise = 0.2e-3;
-  o.right_last = fs::SyntheticOptions::RightLast::kFollow;
+  o.right_last = fsim::SyntheticOptions::RightLast::kFollow;
   o.assist = true;
   o.follow_rotation = Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.2, 0.3, 1.0).normalized()).toRotationMatrix();
   for (int i = 1; i < argc; ++i) {
@@ -61,7 +63,7 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(out);
     const fulcrum::task::Task task = fulcrum::task::loadTask(task_path);
     // 1. The demonstration, recorded around the origin (the demonstration's "site").
-    const fs::SyntheticDemonstration demo = fs::makeSyntheticDemonstration(o);
+    const fsim::SyntheticDemonstration demo = fsim::makeSyntheticDemonstration(o);
     {
       std::ofstream csv(out + "/demonstration.csv"), jig(out + "/demonstration.jigsaws.txt");
       fulcrum::io::writeDemonstrationCsv(csv, demo.demo);

@@ -23,6 +23,7 @@
 
 #include <fulcrum/io.hpp>
 #include <fulcrum/skill.hpp>
+#include <fulcrum/sim/synthetic.hpp>
 
 #ifndef FULCRUM_SEGMENTER_MODEL
 #define FULCRUM_SEGMENTER_MODEL "data/skill/jigsaws_boundary_scorer.json"
@@ -31,6 +32,7 @@
 namespace {
 
 namespace skill = fulcrum::skill;
+namespace sim = fulcrum::sim;
 using fulcrum::InvalidInput;
 using nlohmann::json;
 
@@ -282,16 +284,16 @@ int main(int argc, char** argv) {
   }
   try {
     if (!synthetic_dir.empty()) {
-      skill::SyntheticOptions o;
+      sim::SyntheticOptions o;
       o.rate = 30.0;
       o.noise = 0.3e-3;
       o.seed = seed;
-      const skill::SyntheticDemonstration d = skill::makeSyntheticDemonstration(o);
+      const sim::SyntheticDemonstration d = sim::makeSyntheticDemonstration(o);
       std::filesystem::create_directories(synthetic_dir);
       std::ofstream k(synthetic_dir + "/Synthetic_S001.txt"),
           t(synthetic_dir + "/Synthetic_S001.transcription.txt");
       fulcrum::io::writeJigsawsKinematics(k, d.demo);
-      fulcrum::io::writeJigsawsTranscription(t, skill::syntheticTranscription(d));
+      fulcrum::io::writeJigsawsTranscription(t, sim::syntheticTranscription(d));
       std::printf("wrote %s/Synthetic_S001.txt and its transcription (%zu frames at 30 Hz)\n",
                   synthetic_dir.c_str(), d.demo.arms.front().size());
       return 0;

@@ -13,6 +13,8 @@
 #include <fulcrum/drivers.hpp>
 #include <fulcrum/haptics.hpp>
 #include <fulcrum/net.hpp>
+#include <fulcrum/sim/haptic_device.hpp>
+#include <fulcrum/sim/udp_relay.hpp>
 
 #include "demo_parts.hpp"
 #include "patient_side.hpp"
@@ -84,10 +86,10 @@ IncisionRun runIncision(Display display, double duration, double rtt) {
   PatientSideArm hw(cfg.arm("left").robot, q);
   // The network: a relay on loopback, rtt/2 each way (none for the undelayed reference).
   net::UdpSocket master_sock, slave_sock;
-  haptics::ChannelOptions way;
+  sim::ChannelOptions way;
   way.delay = display == Display::kUndelayed ? 0.0 : 0.5 * rtt;
   way.preserve_order = true;
-  net::UdpRelay relay(master_sock.port(), slave_sock.port(), way, way);
+  sim::UdpRelay relay(master_sock.port(), slave_sock.port(), way, way);
   std::atomic<bool> stop{false};
   std::thread relay_thread([&] { relay.run(stop); });
   const Clock::time_point t0 = Clock::now();
@@ -99,7 +101,7 @@ IncisionRun runIncision(Display display, double duration, double rtt) {
     Vector3d target = surface - 0.005 * d;
     std::uint64_t newest = 0;
     Vector3d last_tip = target;
-    net::Datagram dg;
+    sim::Datagram dg;
     while (!stop.load()) {
       (void)pacer.wait();
       std::size_t n = 0;
@@ -145,12 +147,12 @@ IncisionRun runIncision(Display display, double duration, double rtt) {
   co.master_to_world = R;
   drivers::MasterConsole console(1, {surface - 0.005 * d}, co);
   const double speed = 0.004;
-  drivers::SimulatedHapticDevice device(
+  sim::SimulatedHapticDevice device(
       [&](double t) { return Vector3d(2.0 * (intent(t, duration, speed) + 0.005), 0, 0); });
   drivers::CyclePacer pacer(1e-3);
   Vector3d delayed = Vector3d::Zero(), previous_target = surface - 0.005 * d;
   std::uint64_t stamp = 0;
-  net::Datagram dg;
+  sim::Datagram dg;
   for (double t = 0; t < duration; t += 1e-3) {
     (void)pacer.wait();
     device.advance(1e-3);

@@ -14,6 +14,7 @@
 
 #include <fulcrum/skill.hpp>
 #include <fulcrum/task.hpp>
+#include <fulcrum/sim/synthetic.hpp>
 
 #include "demo_parts.hpp"
 #include "patient_side.hpp"
@@ -209,14 +210,14 @@ bool partBReal(const Options& o, std::string& report) {
 
 bool partB(const Options& o, std::string& report) {
   const task::Task task = task::loadTask(FULCRUM_SOURCE_DIR "/examples/knot_tying/demonstration3.task.json");
-  skill::SyntheticOptions so;
+  sim::SyntheticOptions so;
   so.rate = o.quick ? 30.0 : 100.0;
   so.noise = 0.2e-3;
   so.seed = o.seed;
-  so.right_last = skill::SyntheticOptions::RightLast::kFollow;
+  so.right_last = sim::SyntheticOptions::RightLast::kFollow;
   so.assist = true;
   so.follow_rotation = Eigen::AngleAxisd(0.5, Vector3d(0.2, 0.3, 1.0).normalized()).toRotationMatrix();
-  const skill::SyntheticDemonstration demo = skill::makeSyntheticDemonstration(so);
+  const sim::SyntheticDemonstration demo = sim::makeSyntheticDemonstration(so);
   skill::Environment demo_env;
   demo_env.objects["site"] = Eigen::Isometry3d::Identity();
   const skill::LearnResult learnt = skill::learn(task, demo.demo, demo_env);

@@ -15,7 +15,7 @@
 #include <fulcrum/trajectory.hpp>
 #include <fulcrum/vision.hpp>
 
-#include "../visual_servoing/servo_simulation.hpp"
+#include "fulcrum/sim/servo_scene.hpp"
 #include "demo_parts.hpp"
 #include "patient_side.hpp"
 
@@ -34,15 +34,14 @@ int peakJoint(const examples::system::ArmRunStats& st) {
 }  // namespace
 
 bool partC(const Options& o, std::string& report) {
-  namespace servo = fulcrum::examples::servo;
-  servo::Scene scene;
+  sim::ServoScene scene;
   const std::string cfg_dir = FULCRUM_SOURCE_DIR "/examples/config/";
   scene.setTrueRig(drivers::loadStereoCalibration(cfg_dir + "endoscope_left.yaml",
                                                   cfg_dir + "endoscope_right.yaml",
                                                   cfg_dir + "endoscope_extrinsics.yaml"));
   std::mt19937 rng(o.seed);
   Vector3d start, target;
-  if (!servo::drawTask(scene, rng, start, target)) {
+  if (!sim::drawServoTask(scene, rng, start, target)) {
     report += "(c) visual guidance: no reachable task drawn\n";
     return false;
   }
@@ -61,14 +60,14 @@ bool partC(const Options& o, std::string& report) {
     camera_drift = std::max(camera_drift, (e.robot - scene.endoscopeJoints().robot).cwiseAbs().maxCoeff());
     return hw.track(q);
   };
-  servo::LoopSettings ls;
+  sim::ServoLoopSettings ls;
   ls.duration = o.quick ? 5.0 : 8.0;
   ls.record = true;
-  const servo::RunResult r = servo::runServo(scene, start, target, servo::ErrorModel{}, ls, rng, robots);
+  const sim::ServoRun r = sim::runServo(scene, start, target, sim::ServoErrors{}, ls, rng, robots);
   endoscope.finish();
   std::ofstream csv(o.out + "/c_servo.csv");
   csv << "t,error,image_error,mode,tool_u,tool_v,target_u,target_v\n";
-  for (const servo::FrameRecord& f : r.frames) {
+  for (const sim::ServoFrame& f : r.frames) {
     csv << f.t << ',' << f.error << ',' << f.image_error << ','
         << (f.mode == vision::ServoMode::kIbvs   ? "IBVS"
             : f.mode == vision::ServoMode::kPbvs ? "PBVS"

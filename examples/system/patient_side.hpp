@@ -10,6 +10,8 @@
 
 #include <fulcrum/drivers.hpp>
 #include <fulcrum/kinematics.hpp>
+#include <fulcrum/sim/mxt_controller.hpp>
+#include <fulcrum/sim/wrist_servos.hpp>
 
 namespace fulcrum::examples::system {
 
@@ -99,21 +101,21 @@ class PatientSideArm {
   /// The run's counters.
   [[nodiscard]] const ArmRunStats& stats() const { return stats_; }
   /// The simulated controller.
-  [[nodiscard]] const drivers::SimulatedMxtController& controller() const { return controller_; }
+  [[nodiscard]] const sim::SimulatedMxtController& controller() const { return controller_; }
 
  private:
-  static drivers::SimulatedMxtOptions controllerOptions(const kinematics::RobotModel& robot,
+  static sim::SimulatedMxtOptions controllerOptions(const kinematics::RobotModel& robot,
                                                         const kinematics::ArmJoints<double>& q0, double cycle) {
-    drivers::SimulatedMxtOptions o = drivers::SimulatedMxtOptions::forRobot(robot);
+    sim::SimulatedMxtOptions o = sim::SimulatedMxtOptions::forRobot(robot);
     o.initial = q0.robot;
     o.cycle = cycle;
     o.fault_after = 2.0;  // the demo's threads may be descheduled on a loaded machine
     return o;
   }
-  drivers::SimulatedMxtController controller_;
+  sim::SimulatedMxtController controller_;
   kinematics::Couplingd coupling_;
   drivers::WristServoCommand wrist_command_;
-  drivers::SimulatedWristServos wrist_;
+  sim::SimulatedWristServos wrist_;
   std::unique_ptr<drivers::MxtClient> client_;
   int cycle_ms_;
   int tick_ = 0;

@@ -28,6 +28,7 @@
 
 #include "fulcrum/haptics.hpp"
 #include "fulcrum/net.hpp"
+#include "fulcrum/sim/udp_relay.hpp"
 
 using namespace fulcrum;
 using Clock = std::chrono::steady_clock;
@@ -228,12 +229,12 @@ int main(int argc, char** argv) {
   try {
     net::initSodium();
     net::UdpSocket master_socket, slave_socket;
-    haptics::ChannelOptions ch;
+    sim::ChannelOptions ch;
     ch.delay = 0.5 * rtt;
     ch.jitter = 0.1;
     ch.loss = loss;
     ch.capacity = 1 << 14;
-    net::UdpRelay relay(master_socket.port(), slave_socket.port(), ch, ch);
+    sim::UdpRelay relay(master_socket.port(), slave_socket.port(), ch, ch);
     relay.addOutage(1.0, 1.3);  // the relay's clock starts now, like g_origin (within microseconds)
     g_origin = Clock::now();
     std::printf(
@@ -250,7 +251,7 @@ int main(int argc, char** argv) {
       });
       relay.run(stop);
       timer.join();
-      const net::RelayStats s = relay.stats();
+      const sim::RelayStats s = relay.stats();
       std::printf("relay: to slave %llu sent, %llu lost; to master %llu sent, %llu lost\n",
                   static_cast<unsigned long long>(s.to_slave.sent),
                   static_cast<unsigned long long>(s.to_slave.lost),

@@ -1,7 +1,7 @@
 // fulcrum-udp-relay: the impairing UDP relay on loopback as a process of its own, for a master and a
 // slave of your own (this machine's kernel has no netem). Datagrams arriving at --master-side go to
 // 127.0.0.1:--slave-port and those at --slave-side to 127.0.0.1:--master-port, each way through a
-// seeded haptics::DelayChannel.
+// seeded sim::DelayChannel.
 //
 //   fulcrum-udp-relay --master-port P --slave-port Q [--master-side R] [--slave-side S]
 //                     [--rtt SECONDS] [--jitter FRACTION] [--loss P] [--duplicate P] [--reorder P]
@@ -15,6 +15,8 @@
 #include <thread>
 
 #include "fulcrum/net.hpp"
+#include "fulcrum/sim/delay_channel.hpp"
+#include "fulcrum/sim/udp_relay.hpp"
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -27,7 +29,7 @@ int main(int argc, char** argv) {
   using namespace fulcrum;
   long master_port = -1, slave_port = -1, master_side = 0, slave_side = 0;
   double rtt = 0.1, seconds = 0.0, outage_start = -1, outage_end = -1;
-  haptics::ChannelOptions ch;
+  sim::ChannelOptions ch;
   ch.capacity = 1 << 15;
   for (int i = 1; i < argc; i += 2) {
     const std::string a = argv[i];
@@ -81,7 +83,7 @@ int main(int argc, char** argv) {
   }
   try {
     ch.delay = 0.5 * rtt;
-    net::UdpRelay relay(static_cast<std::uint16_t>(master_port), static_cast<std::uint16_t>(slave_port), ch,
+    sim::UdpRelay relay(static_cast<std::uint16_t>(master_port), static_cast<std::uint16_t>(slave_port), ch,
                         ch, static_cast<std::uint16_t>(master_side), static_cast<std::uint16_t>(slave_side));
     if (outage_start >= 0) relay.addOutage(outage_start, outage_end);
     std::printf(
@@ -99,7 +101,7 @@ int main(int argc, char** argv) {
       });
     relay.run(g_stop);
     if (timer.joinable()) timer.join();
-    const net::RelayStats s = relay.stats();
+    const sim::RelayStats s = relay.stats();
     std::printf(
         "fulcrum-udp-relay: to slave %llu sent, %llu lost, %llu duplicated; to master %llu sent, %llu lost\n",
         static_cast<unsigned long long>(s.to_slave.sent), static_cast<unsigned long long>(s.to_slave.lost),

@@ -20,11 +20,11 @@
 #include <fulcrum/core/version.hpp>
 #include <fulcrum/trajectory.hpp>
 
-#include "servo_simulation.hpp"
+#include "fulcrum/sim/servo_scene.hpp"
 
 namespace {
 
-using namespace fulcrum::examples::servo;  // NOLINT(google-build-using-namespace): example
+using namespace fulcrum::sim;  // NOLINT(google-build-using-namespace): example
 using fulcrum::Status;
 
 void usage() {
@@ -42,7 +42,7 @@ double percentile(std::vector<double> v, double p) {
 
 struct Config {
   const char* name;
-  ErrorModel errors;
+  ServoErrors errors;
   bool ibvs;
 };
 
@@ -56,8 +56,8 @@ const char* modeName(fulcrum::vision::ServoMode m) {
   return "?";
 }
 
-void writeTrace(std::ofstream& f, int run, const char* config, const RunResult& r) {
-  for (const FrameRecord& fr : r.frames) {
+void writeTrace(std::ofstream& f, int run, const char* config, const ServoRun& r) {
+  for (const ServoFrame& fr : r.frames) {
     f << config << ',' << run << ',' << fr.t << ',' << fr.tool_px.x() << ',' << fr.tool_px.y() << ','
       << fr.target_px.x() << ',' << fr.target_px.y() << ',' << fr.error << ',' << fr.speed << ','
       << modeName(fr.mode) << '\n';
@@ -66,7 +66,7 @@ void writeTrace(std::ofstream& f, int run, const char* config, const RunResult& 
 
 // Re-orients the instrument so that the needle's point sits on the reached point, then turns the needle
 // through the tissue; every 1 ms sample goes through the trocar IK.
-int pierce(const Scene& scene, const RunResult& run, const Vector3d& target, const std::string& out_dir,
+int pierce(const ServoScene& scene, const ServoRun& run, const Vector3d& target, const std::string& out_dir,
            std::string& report) {
   const auto& arm = scene.instrument();
   fulcrum::core::Isometry3d T_tip;
@@ -153,11 +153,11 @@ int main(int argc, char** argv) {
   }
   std::filesystem::create_directories(out_dir);
   std::printf("fulcrum %s visual servoing: %d runs per configuration\n", fulcrum::versionString(), runs);
-  const Scene scene;
-  ErrorModel nominal;
-  ErrorModel half = nominal;
+  const ServoScene scene;
+  ServoErrors nominal;
+  ServoErrors half = nominal;
   half.noise_px = 0.5;
-  ErrorModel stress = nominal;
+  ServoErrors stress = nominal;
   stress.registration_angle_deg = 30;
   const Config configs[] = {{"switching", nominal, true}, {"pbvs_only", nominal, false},
                             {"switching_0.5px", half, true}, {"pbvs_only_0.5px", half, false},
@@ -167,22 +167,22 @@ int main(int argc, char** argv) {
   traces << "config,run,t,tool_u,tool_v,target_u,target_v,error,speed,mode\n";
   std::string report = "configuration        converged  final error p50 / p95 / max [mm]   switch jump max\n";
   int failures = 0;
-  RunResult first;
+  ServoRun first;
   Vector3d first_target;
   for (const Config& c : configs) {
     std::mt19937_64 rng(20261215);  // the same targets for every configuration
-    LoopSettings ls;
+    ServoLoopSettings ls;
     ls.servo.allow_ibvs = c.ibvs;
     std::vector<double> err, jump;
     int converged = 0;
     for (int i = 0; i < runs; ++i) {
       Vector3d start, target;
-      if (!drawTask(scene, rng, start, target)) {
+      if (!drawServoTask(scene, rng, start, target)) {
         std::printf("%s run %d: no reachable task drawn\n", c.name, i);
         return 1;
       }
       ls.record = i < 6;
-      const RunResult r = runServo(scene, start, target, c.errors, ls, rng);
+      const ServoRun r = runServo(scene, start, target, c.errors, ls, rng);
       if (r.failure != Status::kOk) {
         std::printf("%s run %d: %s\n", c.name, i, fulcrum::core::toString(r.failure));
         ++failures;

@@ -3,7 +3,7 @@
 /// detector (dwells, gripper, force) with boundary scoring, breakpoint-preserving smoothing, the
 /// task-driven segmenter, extraction per tasklet kind, the knowledge base file, flow-field
 /// re-targeting of planar paths, instantiation with scheduling and trocar feasibility, gesture
-/// segmentation of JIGSAWS recordings, and the synthetic demonstration generator with ground truth.
+/// segmentation of JIGSAWS recordings. (The synthetic demonstration generator is in `sim`.)
 #pragma once
 
 #include "fulcrum/skill/boundary_scorer.hpp"
@@ -16,5 +16,4 @@
 #include "fulcrum/skill/knowledge_base.hpp"
 #include "fulcrum/skill/segmenter.hpp"
 #include "fulcrum/skill/smoothing.hpp"
-#include "fulcrum/skill/synthetic.hpp"
 #include "fulcrum/skill/trocar_feasibility.hpp"

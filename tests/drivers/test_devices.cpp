@@ -17,10 +17,15 @@
 #include "fulcrum/drivers/haptic_device.hpp"
 #include "fulcrum/drivers/master_console.hpp"
 #include "fulcrum/drivers/wrist_servo.hpp"
+#include "fulcrum/sim/haptic_device.hpp"
+#include "fulcrum/sim/wrist_servos.hpp"
 #include "test_support.hpp"
 
 namespace fulcrum::drivers {
 namespace {
+
+using sim::SimulatedHapticDevice;
+using sim::SimulatedWristServos;
 
 TEST(ForceLimiter, ClampsToThePeakAndKeepsTheContinuousBudget) {
   ForceLimiter lim(ForceLimits{}, 1000.0);

@@ -18,10 +18,16 @@
 
 #include "fulcrum/drivers/mxt.hpp"
 #include "fulcrum/drivers/mxt_client.hpp"
+#include "fulcrum/sim/mxt_controller.hpp"
+#include "fulcrum/sim/udp_relay.hpp"
 #include "test_support.hpp"
 
 namespace fulcrum::drivers {
 namespace {
+
+using sim::SimulatedMxtController;
+using sim::SimulatedMxtCounters;
+using sim::SimulatedMxtOptions;
 
 using Bytes = std::array<std::uint8_t, kMxtPacketSize>;
 
@@ -392,12 +398,12 @@ struct Relayed {
     co.port = relay_in;
     co.reply_timeout = 5e-3;  // the rest of the cycle is the pacer's
     client = std::make_unique<MxtClient>(co);
-    haptics::ChannelOptions ch;
+    sim::ChannelOptions ch;
     ch.loss = loss;
     ch.seed = seed;
-    haptics::ChannelOptions back = ch;
+    sim::ChannelOptions back = ch;
     back.seed = seed + 1;
-    relay = std::make_unique<net::UdpRelay>(client->localPort(), controller.port(), ch, back, relay_in);
+    relay = std::make_unique<sim::UdpRelay>(client->localPort(), controller.port(), ch, back, relay_in);
     thread = std::thread([this] { relay->run(stop); });
   }
   ~Relayed() {
@@ -406,7 +412,7 @@ struct Relayed {
   }
   SimulatedMxtController controller;
   std::unique_ptr<MxtClient> client;
-  std::unique_ptr<net::UdpRelay> relay;
+  std::unique_ptr<sim::UdpRelay> relay;
   std::atomic<bool> stop{false};
   std::thread thread;
 };

@@ -12,10 +12,14 @@
 
 #include "allocation_guard.hpp"
 #include "fulcrum/haptics.hpp"
+#include "fulcrum/sim/delay_channel.hpp"
 #include "test_support.hpp"
 
 namespace fulcrum::haptics {
 namespace {
+
+using sim::ChannelOptions;
+using sim::DelayChannel;
 
 using core::Status;
 

@@ -16,10 +16,14 @@
 #include <gtest/gtest.h>
 
 #include "fulcrum/net.hpp"
+#include "fulcrum/sim/udp_relay.hpp"
 #include "test_support.hpp"
 
 namespace fulcrum::net {
 namespace {
+
+using sim::RelayStats;
+using sim::UdpRelay;
 
 using core::Status;
 
@@ -28,7 +32,7 @@ TEST(RelayTest, HundredThousandPacketsWithAttacks) {
   Key key{};
   for (std::size_t i = 0; i < key.size(); ++i) key[i] = static_cast<std::uint8_t>(31 * i + 5);
   UdpSocket master_socket, slave_socket;
-  haptics::ChannelOptions ch;
+  sim::ChannelOptions ch;
   ch.delay = 0.002;
   ch.jitter = 0.5;
   ch.loss = 0.05;

@@ -5,3 +5,5 @@ fulcrum_add_test_module(skill
   test_knowledge.cpp
   test_boundary_scorer.cpp)
 target_compile_definitions(fulcrum_test_skill PRIVATE FULCRUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The pipeline is tested on synthetic demonstrations with ground truth.
+target_link_libraries(fulcrum_test_skill PRIVATE fulcrum::sim)

@@ -13,10 +13,17 @@
 #include <gtest/gtest.h>
 
 #include "fulcrum/skill.hpp"
+#include "fulcrum/sim/synthetic.hpp"
 #include "test_support.hpp"
 
 namespace fulcrum::skill {
 namespace {
+
+using sim::SyntheticDemonstration;
+using sim::SyntheticOptions;
+using sim::SyntheticTruth;
+using sim::makeSyntheticDemonstration;
+using sim::syntheticTranscription;
 
 // Still for 0.5 s at 100 Hz, then 40 mm/s along x for 0.5 s.
 void holdThenMove(std::vector<double>& t, std::vector<Eigen::Vector3d>& p) {

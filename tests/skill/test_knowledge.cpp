@@ -15,10 +15,14 @@
 
 #include "fulcrum/skill.hpp"
 #include "fulcrum/task/task_file.hpp"
+#include "fulcrum/sim/synthetic.hpp"
 #include "test_support.hpp"
 
 namespace fulcrum::skill {
 namespace {
+
+using sim::SyntheticOptions;
+using sim::makeSyntheticDemonstration;
 
 Eigen::Isometry3d pose(double yaw, const Eigen::Vector3d& p) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

@@ -14,10 +14,16 @@
 
 #include "fulcrum/skill.hpp"
 #include "fulcrum/task/task_file.hpp"
+#include "fulcrum/sim/synthetic.hpp"
 #include "test_support.hpp"
 
 namespace fulcrum::skill {
 namespace {
+
+using sim::SyntheticDemonstration;
+using sim::SyntheticOptions;
+using sim::SyntheticSegment;
+using sim::makeSyntheticDemonstration;
 
 task::Task demoTask() {
   return task::loadTask(FULCRUM_SOURCE_DIR "/examples/knot_tying/demonstration.task.json");

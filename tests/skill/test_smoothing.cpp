@@ -10,10 +10,15 @@
 #include <gtest/gtest.h>
 
 #include "fulcrum/skill.hpp"
+#include "fulcrum/sim/synthetic.hpp"
 #include "test_support.hpp"
 
 namespace fulcrum::skill {
 namespace {
+
+using sim::SyntheticDemonstration;
+using sim::SyntheticOptions;
+using sim::makeSyntheticDemonstration;
 
 SyntheticOptions cleanOf(SyntheticOptions o) {
   o.noise = 0.0;

@@ -4,9 +4,9 @@ fulcrum_add_test_module(vision
   test_interaction.cpp
   test_servo.cpp
   test_servo_simulation.cpp)
-# The servo tests drive trajectory primitives (needle piercing) and the example's simulation.
-target_link_libraries(fulcrum_test_vision PRIVATE fulcrum::trajectory)
-target_include_directories(fulcrum_test_vision PRIVATE ${PROJECT_SOURCE_DIR}/examples/visual_servoing)
+# The servo tests drive trajectory primitives (needle piercing) and run the closed loop in the
+# simulated scene (sim::ServoScene).
+target_link_libraries(fulcrum_test_vision PRIVATE fulcrum::trajectory fulcrum::sim)
 
 # ViSP as an outside oracle (test-only dependency, through tests/support/visp_oracle.hpp).
 if(TARGET fulcrum_visp_oracle)

@@ -1,4 +1,4 @@
-// The closed-loop simulation of examples/visual_servoing: Monte Carlo of PBVS-only against PBVS → IBVS
+// The closed-loop servo simulation (sim::ServoScene): Monte Carlo of PBVS-only against PBVS → IBVS
 // switching over 300 targets under the paper's error sources; the perfect-model decay rate; the
 // switch's continuity; the 30° registration stress case; the fulcrum held throughout.
 #include <algorithm>
@@ -8,10 +8,10 @@
 
 #include <gtest/gtest.h>
 
-#include "servo_simulation.hpp"
+#include "fulcrum/sim/servo_scene.hpp"
 #include "test_support.hpp"
 
-namespace fulcrum::examples::servo {
+namespace fulcrum::sim {
 namespace {
 
 double percentile(std::vector<double> v, double p) {
@@ -25,13 +25,13 @@ struct Summary {
   double worst_fulcrum = 0;
 };
 
-Summary monteCarlo(const Scene& scene, const ErrorModel& em, const LoopSettings& ls, int runs, std::uint64_t seed) {
+Summary monteCarlo(const ServoScene& scene, const ServoErrors& em, const ServoLoopSettings& ls, int runs, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   Summary s;
   for (int i = 0; i < runs; ++i) {
     Vector3d start, target;
-    EXPECT_TRUE(drawTask(scene, rng, start, target)) << "run " << i << ": no reachable task drawn";
-    const RunResult r = runServo(scene, start, target, em, ls, rng);
+    EXPECT_TRUE(drawServoTask(scene, rng, start, target)) << "run " << i << ": no reachable task drawn";
+    const ServoRun r = runServo(scene, start, target, em, ls, rng);
     EXPECT_EQ(r.failure, Status::kOk) << "run " << i << ": " << core::toString(r.failure);
     ++s.runs;
     if (r.converged) ++s.converged;
@@ -51,11 +51,11 @@ Summary monteCarlo(const Scene& scene, const ErrorModel& em, const LoopSettings&
 }
 
 TEST(ServoSimulation, PerfectModelDecaysByOneMinusLambdaT) {
-  const Scene scene;
-  ErrorModel em;
+  const ServoScene scene;
+  ServoErrors em;
   em.deflection = em.registration_angle_deg = em.registration_offset = 0;
   em.extrinsic_angle_deg = em.baseline_error = em.focal_error = em.noise_px = 0;
-  LoopSettings ls;
+  ServoLoopSettings ls;
   ls.record = true;
   ls.duration = 3.0;
   ls.servo.switch_distance = 1.0;   // IBVS from the first frame
@@ -66,13 +66,13 @@ TEST(ServoSimulation, PerfectModelDecaysByOneMinusLambdaT) {
   int checked = 0;
   for (int run = 0; run < 5; ++run) {
     Vector3d start, target;
-    ASSERT_TRUE(drawTask(scene, rng, start, target));
-    const RunResult r = runServo(scene, start, target, em, ls, rng);
+    ASSERT_TRUE(drawServoTask(scene, rng, start, target));
+    const ServoRun r = runServo(scene, start, target, em, ls, rng);
     ASSERT_EQ(r.failure, Status::kOk);
     const double expected = 1.0 - ls.servo.ibvs_gain / ls.frame_rate;
     for (std::size_t k = 2; k + 1 < r.frames.size(); ++k) {
-      const FrameRecord& a = r.frames[k];
-      const FrameRecord& b = r.frames[k + 1];
+      const ServoFrame& a = r.frames[k];
+      const ServoFrame& b = r.frames[k + 1];
       // Pure IBVS frames only: at the switch frame the continuity term still commands the previous law.
       if (r.frames[k - 1].mode != vision::ServoMode::kIbvs || a.mode != vision::ServoMode::kIbvs ||
           b.mode != vision::ServoMode::kIbvs || a.image_error < 1e-6) {
@@ -86,12 +86,12 @@ TEST(ServoSimulation, PerfectModelDecaysByOneMinusLambdaT) {
 }
 
 TEST(ServoSimulation, MonteCarloSwitchingReachesTheTargetPbvsDoesNot) {
-  const Scene scene;
+  const ServoScene scene;
   const int runs = std::max(300, static_cast<int>(test::randomCount(300)));
-  const ErrorModel em;  // deflection 3 mm, registration 3° / 4 mm, stereo 0.5° / 5 %, focal 2 %, 0.3 px
-  LoopSettings switching;
+  const ServoErrors em;  // deflection 3 mm, registration 3° / 4 mm, stereo 0.5° / 5 %, focal 2 %, 0.3 px
+  ServoLoopSettings switching;
   const Summary sw = monteCarlo(scene, em, switching, runs, test::kSeed + 701);
-  LoopSettings pbvs_only;
+  ServoLoopSettings pbvs_only;
   pbvs_only.servo.allow_ibvs = false;
   const Summary pb = monteCarlo(scene, em, pbvs_only, runs, test::kSeed + 701);
   const double ibvs95 = percentile(sw.final_error, 0.95), pbvs50 = percentile(pb.final_error, 0.5);
@@ -112,10 +112,10 @@ TEST(ServoSimulation, MonteCarloSwitchingReachesTheTargetPbvsDoesNot) {
 }
 
 TEST(ServoSimulation, HalfPixelNoiseAndStressRegistration) {
-  const Scene scene;
-  ErrorModel em;
+  const ServoScene scene;
+  ServoErrors em;
   em.noise_px = 0.5;
-  const LoopSettings ls;
+  const ServoLoopSettings ls;
   const Summary half = monteCarlo(scene, em, ls, 100, test::kSeed + 702);
   em.noise_px = 0.3;
   em.registration_angle_deg = 30;
@@ -136,4 +136,4 @@ TEST(ServoSimulation, HalfPixelNoiseAndStressRegistration) {
 }
 
 }  // namespace
-}  // namespace fulcrum::examples::servo
+}  // namespace fulcrum::sim

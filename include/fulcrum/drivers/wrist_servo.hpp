@@ -3,10 +3,7 @@
 /// through Oldham couplings; cables carry the motion to roll, pitch, yaw and jaw). `WristServoCommand`
 /// turns joint targets into actuator commands through the kinematics module's `Coupling` and
 /// refuses what the servos must not get (non-finite, outside the joint limits, faster than the
-/// motors); `SimulatedWristServos` is the twin: position-controlled motors (first-order, speed
-/// limited) and the cables as springs between each motor's joint-space image C·θ_m and the joint,
-/// with the joint's inertia and damping — so the joint lags and, under load, sits short of the
-/// command by τ/k (the cable's compliance). Loop code.
+/// motors); its twin is `sim::SimulatedWristServos` (fulcrum/sim/wrist_servos.hpp). Loop code.
 #pragma once
 
 #include <algorithm>
@@ -85,61 +82,6 @@ class WristServoCommand {
   kinematics::Couplingd c_;
   WristServoOptions o_;
   Vector4 last_ = Vector4::Zero();
-};
-
-/// The simulated servos and cables.
-class SimulatedWristServos {
- public:
-  /// @param coupling joint ← actuator map
-  /// @param options servo and cable parameters
-  /// @throws InvalidInput for non-positive parameters
-  SimulatedWristServos(const kinematics::Couplingd& coupling, const WristServoOptions& options)
-      : c_(coupling), o_(options) {
-    if (!(o_.bandwidth > 0 && o_.cable_stiffness > 0 && o_.joint_inertia > 0 && o_.joint_damping >= 0 &&
-          o_.rate > 0))
-      throw InvalidInput("WristServoOptions", "bandwidth, stiffness, inertia, rate must be positive");
-  }
-  /// One servo period: the motors move towards `actuators` (first order, speed limited); each joint
-  /// is pulled by its cable towards C·θ_m against inertia, damping and `load` (sub-stepped for the
-  /// cable's stiff dynamics).
-  /// @param actuators commanded motor positions [rad]
-  /// @param load external joint torques [N·m]
-  /// @return `kNonFiniteInput` (nothing moves)
-  Status step(const Vector4& actuators, const Vector4& load = Vector4::Zero()) noexcept {
-    if (!core::allFinite(actuators) || !core::allFinite(load)) return Status::kNonFiniteInput;
-    const double dt = 1.0 / o_.rate;
-    const Vector4 v =
-        (o_.bandwidth * (actuators - motor_)).cwiseMax(-o_.motor_speed).cwiseMin(o_.motor_speed);
-    motor_ += dt * v;
-    const Vector4 pulled = c_.jointsFromActuators(motor_);
-    constexpr int kSub = 20;
-    const double h = dt / kSub;
-    for (int i = 0; i < kSub; ++i) {
-      const Vector4 acc =
-          (o_.cable_stiffness * (pulled - joints_) - o_.joint_damping * rate_ - load) / o_.joint_inertia;
-      rate_ += h * acc;
-      joints_ += h * rate_;
-    }
-    return Status::kOk;
-  }
-  /// Sets motors and joints (at start-up).
-  /// @param joints [rad]
-  void reset(const Vector4& joints) noexcept {
-    joints_ = joints;
-    rate_.setZero();
-    motor_ = c_.actuatorsFromJoints(joints);
-  }
-  /// Joint positions [rad].
-  [[nodiscard]] const Vector4& joints() const noexcept { return joints_; }
-  /// Motor positions [rad].
-  [[nodiscard]] const Vector4& motors() const noexcept { return motor_; }
-
- private:
-  kinematics::Couplingd c_;
-  WristServoOptions o_;
-  Vector4 motor_ = Vector4::Zero();
-  Vector4 joints_ = Vector4::Zero();
-  Vector4 rate_ = Vector4::Zero();
 };
 
 }  // namespace fulcrum::drivers

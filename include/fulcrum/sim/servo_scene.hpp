@@ -1,13 +1,14 @@
-// The closed-loop visual-servoing simulation of [Paper] §3.2, shared by the example
-// (fulcrum-visual-servoing) and its test (tests/vision/test_servo_simulation.cpp).
-//
-// Two RV-6SL arms of the default gantry: the endoscope arm holds the stereo endoscope still, the
-// "left" arm drives a wristed instrument through its trocar. The servo sees the truth only through
-// noisy pixels; its model of the world carries the errors the paper lists: unknown shaft deflection
-// (the tool tip is not where the kinematic chain says), stereo extrinsic error, focal-length error,
-// camera-to-robot registration error, lens distortion, pixel noise. Frames arrive at `frame_rate`;
-// between frames the instrument follows the last command at 1 kHz through the trocar-constrained map
-// (insertion and pivot rates, then exact trocar IK), so the fulcrum constraint holds to rounding.
+/// @file
+/// The closed-loop visual-servoing simulation of [Paper] §3.2 (the servo scene), used by the example
+/// fulcrum-visual-servoing, the main demo's part (c) and tests/vision/test_servo_simulation.cpp.
+///
+/// Two RV-6SL arms of the default gantry: the endoscope arm holds the stereo endoscope still, the
+/// "left" arm drives a wristed instrument through its trocar. The servo sees the truth only through
+/// noisy pixels; its model of the world carries the errors the paper lists: unknown shaft deflection
+/// (the tool tip is not where the kinematic chain says), stereo extrinsic error, focal-length error,
+/// camera-to-robot registration error, lens distortion, pixel noise. Frames arrive at `frame_rate`;
+/// between frames the instrument follows the last command at 1 kHz through the trocar-constrained map
+/// (insertion and pivot rates, then exact trocar IK), so the fulcrum constraint holds to rounding.
 #pragma once
 
 #include <cmath>
@@ -15,17 +16,17 @@
 #include <random>
 #include <vector>
 
-#include <fulcrum/kinematics.hpp>
-#include <fulcrum/vision.hpp>
+#include "fulcrum/kinematics.hpp"
+#include "fulcrum/vision.hpp"
 
-namespace fulcrum::examples::servo {
+namespace fulcrum::sim {
 
 using core::Isometry3d;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 /// The errors of one Monte Carlo configuration.
-struct ErrorModel {
+struct ServoErrors {
   double deflection = 0.003;            ///< unknown lateral tool-tip offset [m]
   double registration_angle_deg = 3.0;  ///< camera-to-robot registration: rotation error [deg]
   double registration_offset = 0.004;   ///< and translation error [m]
@@ -38,7 +39,7 @@ struct ErrorModel {
 };
 
 /// Loop settings.
-struct LoopSettings {
+struct ServoLoopSettings {
   double frame_rate = 30.0;                  ///< camera frames per second
   double duration = 8.0;                     ///< simulated time per run [s]
   double control_rate = 1000.0;              ///< robot interpolation rate [Hz]
@@ -47,7 +48,7 @@ struct LoopSettings {
 };
 
 /// One frame of a recorded run.
-struct FrameRecord {
+struct ServoFrame {
   double t = 0;              ///< time [s]
   Vector2d tool_px{0, 0};    ///< tool tip, left image [px] (true projection, noise-free)
   Vector2d target_px{0, 0};  ///< target, left image [px]
@@ -59,7 +60,7 @@ struct FrameRecord {
 };
 
 /// The outcome of one run.
-struct RunResult {
+struct ServoRun {
   /// Settled with no failure: over the last second the true tip stays within 1.5 mm of its mean
   /// position (PBVS alone settles too, at a biased point).
   bool converged = false;
@@ -73,13 +74,13 @@ struct RunResult {
   double worst_fulcrum = 0;               ///< largest fulcrum error over the run [m]
   kinematics::ArmJoints<double> q_final;  ///< the instrument's joints at the end
   Vector3d deflection{0, 0, 0};           ///< the run's true tip offset in the tip frame [m]
-  std::vector<FrameRecord> frames;        ///< per-frame traces when `LoopSettings::record`
+  std::vector<ServoFrame> frames;        ///< per-frame traces when `ServoLoopSettings::record`
 };
 
 /// The scene: arms, the true stereo endoscope, the endoscope's joint state, the work volume.
-class Scene {
+class ServoScene {
  public:
-  Scene()
+  ServoScene()
       : config_(kinematics::SystemConfig::paperDefault()),
         endoscope_(config_.makeArm(config_.endoscopeIndex())),
         instrument_(config_.makeArm("left")) {
@@ -88,7 +89,7 @@ class Scene {
     Isometry3d T;
     if (endoscope_.trocar().straightTip(endoscope_.trocar().p_world_fulcrum + 0.06 * dir, T) != Status::kOk ||
         endoscope_.solve(T, 0.0, config_.arms[config_.endoscopeIndex()].home, q_endoscope_) != Status::kOk)
-      throw InvalidInput("Scene", "endoscope pose unreachable");
+      throw InvalidInput("ServoScene", "endoscope pose unreachable");
     // Left camera in the endoscope tip frame: half a baseline to the side, looking along the shaft.
     T_tip_camera_ = Isometry3d::Identity();
     T_tip_camera_.translation() << -0.5 * kBaseline, 0, 0;
@@ -141,10 +142,10 @@ class Scene {
   vision::StereoRig<double> truth_;
 };
 
-/// A small rigid perturbation: rotation `angle` about a random axis, translation `offset` in a random
+/// A small rigid randomPerturbation: rotation `angle` about a random axis, translation `offset` in a random
 /// direction.
 template <class Rng>
-Isometry3d perturbation(Rng& rng, double angle, double offset) {
+Isometry3d randomPerturbation(Rng& rng, double angle, double offset) {
   std::normal_distribution<double> n(0, 1);
   Vector3d axis(n(rng), n(rng), n(rng)), dir(n(rng), n(rng), n(rng));
   Isometry3d T = Isometry3d::Identity();
@@ -154,7 +155,7 @@ Isometry3d perturbation(Rng& rng, double angle, double offset) {
 }
 
 /// The robot of an ideal simulation: it is where it was commanded.
-struct IdealRobot {
+struct IdealServoRobot {
   Status operator()(kinematics::ArmJoints<double>& /*q*/) const { return Status::kOk; }
 };
 
@@ -162,11 +163,11 @@ struct IdealRobot {
 /// straight), under the given errors; `rng` draws the errors and the pixel noise. `robot(q)` is
 /// called with every 1 kHz joint command and replaces it by the joints the robot reached (a driver
 /// in the loop, e.g. MXT to a controller); a non-`kOk` status ends the run with that failure.
-template <class Rng, class Robot = IdealRobot>
-RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& target, const ErrorModel& em,
-                   const LoopSettings& ls, Rng& rng, Robot robot = {}) {
+template <class Rng, class Robot = IdealServoRobot>
+ServoRun runServo(const ServoScene& scene, const Vector3d& start, const Vector3d& target, const ServoErrors& em,
+                   const ServoLoopSettings& ls, Rng& rng, Robot robot = {}) {
   using vision::ServoMode;
-  RunResult out;
+  ServoRun out;
   constexpr double kDeg = std::numbers::pi / 180.0;
   // The servo's (believed) model: stereo intrinsics and extrinsics, hand–eye registration.
   std::uniform_real_distribution<double> sgn(-1, 1);
@@ -181,12 +182,12 @@ RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& ta
   vision::StereoRig<double> truth = scene.trueRig();
   truth.left.k1 = truth.right.k1 = em.k1;
   truth.left.k2 = truth.right.k2 = em.k2;
-  const Isometry3d dx = perturbation(rng, em.extrinsic_angle_deg * kDeg, 0.0);
+  const Isometry3d dx = randomPerturbation(rng, em.extrinsic_angle_deg * kDeg, 0.0);
   model.R_T_L.linear() = dx.linear() * truth.R_T_L.linear();
   model.R_T_L.translation() =
       truth.R_T_L.translation() * (1 + (sgn(rng) > 0 ? em.baseline_error : -em.baseline_error));
   const Isometry3d T_tip_camera_model =
-      scene.tipToCamera() * perturbation(rng, em.registration_angle_deg * kDeg, em.registration_offset);
+      scene.tipToCamera() * randomPerturbation(rng, em.registration_angle_deg * kDeg, em.registration_offset);
   vision::EyeToHandChain<double> chain(scene.endoscope(), T_tip_camera_model, scene.instrument());
   if ((out.failure = chain.setEndoscope(scene.endoscopeJoints())) != Status::kOk) return out;
   // Unknown shaft deflection: a lateral offset of the true tip in the tip frame.
@@ -229,7 +230,7 @@ RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& ta
     const Vector3d tip = trueTip(q_measured);
     m.tool_detected = observe(tip, m.tool_left, m.tool_right);
     m.target_detected = observe(target, m.target_left, m.target_right);
-    FrameRecord rec;
+    ServoFrame rec;
     if (ls.record) {
       (void)truth.left.project(T_camera_world * tip, rec.tool_px);
       (void)truth.left.project(T_camera_world * target, rec.target_px);
@@ -296,7 +297,7 @@ RunResult runServo(const Scene& scene, const Vector3d& start, const Vector3d& ta
 /// Draws a target and a start in the camera's view that the instrument reaches with its wrist
 /// straight; returns false if `tries` draws found none.
 template <class Rng>
-bool drawTask(const Scene& scene, Rng& rng, Vector3d& start, Vector3d& target, int tries = 100) {
+bool drawServoTask(const ServoScene& scene, Rng& rng, Vector3d& start, Vector3d& target, int tries = 100) {
   std::uniform_real_distribution<double> lateral(-0.015, 0.015), depth(0.07, 0.10), offset(-0.03, 0.03);
   for (int i = 0; i < tries; ++i) {
     const Vector3d tc(lateral(rng), lateral(rng), depth(rng));
@@ -316,4 +317,4 @@ bool drawTask(const Scene& scene, Rng& rng, Vector3d& start, Vector3d& target, i
   return false;
 }
 
-}  // namespace fulcrum::examples::servo
+}  // namespace fulcrum::sim

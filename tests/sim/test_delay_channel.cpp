@@ -9,9 +9,10 @@
 
 #include "allocation_guard.hpp"
 #include "fulcrum/haptics.hpp"
+#include "fulcrum/sim/delay_channel.hpp"
 #include "test_support.hpp"
 
-namespace fulcrum::haptics {
+namespace fulcrum::sim {
 namespace {
 
 using core::Status;
@@ -178,4 +179,4 @@ TEST(DelayChannel, CapacityBadInputAndNoAllocation) {
 }
 
 }  // namespace
-}  // namespace fulcrum::haptics
+}  // namespace fulcrum::sim

@@ -22,7 +22,7 @@
 #include "fulcrum/io/demonstration.hpp"
 #include "fulcrum/skill/events.hpp"
 
-namespace fulcrum::skill {
+namespace fulcrum::sim {
 
 /// What a stretch of a synthetic demonstration is.
 enum class SyntheticSegment : std::uint8_t {
@@ -67,11 +67,11 @@ struct SyntheticOptions {
 struct SyntheticTruth {
   /// The dwells: the dwell definition (`detectDwells`, default options) applied to the noise-free path,
   /// i.e. each scheduled hold extended by the ends of the neighbouring moves that stay within the radius.
-  std::vector<SampleRange> dwells;
+  std::vector<skill::SampleRange> dwells;
   std::vector<std::size_t> gripper_close;  ///< first sample of each close (noise-free jaw below 0.3 rad)
   std::vector<std::size_t> gripper_open;   ///< first sample of each open (noise-free jaw above 0.4 rad)
   /// The schedule: each stretch's kind and sample range, in order.
-  std::vector<std::pair<SyntheticSegment, SampleRange>> segments;
+  std::vector<std::pair<SyntheticSegment, skill::SampleRange>> segments;
 };
 
 /// A generated demonstration with its truth, per arm in the same order ("left", "right", and
@@ -205,7 +205,7 @@ struct SyntheticDemonstration {
       truth.segments.push_back({s.kind, {first, clean.size()}});
       t0 += s.duration;
     }
-    truth.dwells = detectDwells(track.time, clean);
+    truth.dwells = skill::detectDwells(track.time, clean);
     for (std::size_t i = 1; i < jaw_clean.size(); ++i) {
       if (jaw_clean[i] < 0.3 && jaw_clean[i - 1] >= 0.3) truth.gripper_close.push_back(i);
       if (jaw_clean[i] > 0.4 && jaw_clean[i - 1] <= 0.4) truth.gripper_open.push_back(i);
@@ -253,4 +253,4 @@ struct SyntheticDemonstration {
   return g;
 }
 
-}  // namespace fulcrum::skill
+}  // namespace fulcrum::sim

@@ -16,7 +16,7 @@
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/status.hpp"
 
-namespace fulcrum::haptics {
+namespace fulcrum::sim {
 
 /// Two-state Markov loss (Gilbert–Elliott): in the good state a packet is lost with `loss_good`, in
 /// the bad state with `loss_bad`; per packet the state switches good → bad with `good_to_bad` and
@@ -198,4 +198,4 @@ class DelayChannel {
   bool bad_ = false;
 };
 
-}  // namespace fulcrum::haptics
+}  // namespace fulcrum::sim

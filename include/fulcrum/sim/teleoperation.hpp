@@ -23,11 +23,11 @@
 #include "fulcrum/core/status.hpp"
 #include "fulcrum/haptics/baselines.hpp"
 #include "fulcrum/haptics/compensator.hpp"
-#include "fulcrum/haptics/delay_channel.hpp"
 #include "fulcrum/haptics/force_predictor.hpp"
 #include "fulcrum/haptics/passivity.hpp"
+#include "fulcrum/sim/delay_channel.hpp"
 
-namespace fulcrum::haptics {
+namespace fulcrum::sim {
 
 /// What the operator does with the tissue.
 enum class TeleopScenario : std::uint8_t {
@@ -39,7 +39,7 @@ enum class TeleopScenario : std::uint8_t {
 
 /// How the master displays force.
 enum class FeedbackMethod : std::uint8_t {
-  kCompensated,    ///< `DelayCompensator` on a local model, then the passivity layer (ours)
+  kCompensated,    ///< `haptics::DelayCompensator` on a local model, then the passivity layer (ours)
   kRaw,            ///< the newest delayed measurement
   kLowPass,        ///< raw, first-order low-pass filtered
   kWaveVariables,  ///< Niemeyer–Slotine wave variables (velocity-commanded slave)
@@ -118,7 +118,7 @@ struct TeleopOptions {
   /// isotropic `tissue_stiffness`.
   Eigen::Matrix3d incision_stiffness = Eigen::Matrix3d::Zero();
   double rupture_force = 2.5;                               ///< incision: rupture threshold [N]
-  IncisionForceParams<double> cutting{150.0, 4000.0, 0.0};  ///< incision: ε, τ, m g of eq. (23)
+  haptics::IncisionForceParams<double> cutting{150.0, 4000.0, 0.0};  ///< incision: ε, τ, m g of eq. (23)
   /// The local palpation model's prior relative stiffness error (k̂ = (1 + e)·k): identified on
   /// another specimen; it adapts k̂, ĉ on line from the slave's reports.
   double model_error = -0.2;
@@ -132,8 +132,8 @@ struct TeleopOptions {
   /// on a wave keeps the channel passive and damps the reflections a position-controlled slave and a
   /// one-cycle-late master would otherwise bounce between them; Niemeyer and Slotine).
   double wave_filter_hz = 10.0;
-  CompensatorOptions compensator{};  ///< ours: the compensator's filter and clamps
-  PassivityOptions passivity{};      ///< ours and passivity-only: the passivity layer
+  haptics::CompensatorOptions compensator{};  ///< ours: the compensator's filter and clamps
+  haptics::PassivityOptions passivity{};      ///< ours and passivity-only: the passivity layer
 };
 
 /// What one simulation recorded, one entry per cycle. Positions along the tool axis, positive into
@@ -221,9 +221,9 @@ class AxialIncisionModel {
  public:
   using Command = TeleopCommand;
   using Force = Eigen::Matrix<double, 1, 1>;
-  explicit AxialIncisionModel(const IncisionPredictorParams& p) : predictor_(p) {}
+  explicit AxialIncisionModel(const haptics::IncisionPredictorParams& p) : predictor_(p) {}
   core::Status predict(const Command& c, Force& f) noexcept {
-    BladeState b;
+    haptics::BladeState b;
     b.position = Eigen::Vector3d(0.0, 0.0, -c.x);
     b.velocity = Eigen::Vector3d(0.0, 0.0, -c.v);
     Eigen::Vector3d force;
@@ -234,7 +234,7 @@ class AxialIncisionModel {
   }
 
  private:
-  IncisionForcePredictor predictor_;
+  haptics::IncisionForcePredictor predictor_;
 };
 
 // Either local model behind one ForceModel.
@@ -243,8 +243,8 @@ class TeleopModel {
   using Command = TeleopCommand;
   using Force = Eigen::Matrix<double, 1, 1>;
   explicit TeleopModel(KelvinVoigtModel kv)
-      : kv_(kv), incision_(IncisionPredictorParams{}), is_incision_(false) {}
-  explicit TeleopModel(const IncisionPredictorParams& p)
+      : kv_(kv), incision_(haptics::IncisionPredictorParams{}), is_incision_(false) {}
+  explicit TeleopModel(const haptics::IncisionPredictorParams& p)
       : kv_(0, 0, 0, 1), incision_(p), is_incision_(true) {}
   core::Status predict(const Command& c, Force& f) noexcept {
     return is_incision_ ? incision_.predict(c, f) : kv_.predict(c, f);
@@ -268,8 +268,8 @@ struct BackwardPacket {
   double force = 0.0, x = 0.0, v = 0.0, t = 0.0, wave = 0.0;
 };
 
-inline IncisionPredictorParams incisionParams(const TeleopOptions& o, double scale) {
-  IncisionPredictorParams p;
+inline haptics::IncisionPredictorParams incisionParams(const TeleopOptions& o, double scale) {
+  haptics::IncisionPredictorParams p;
   const Eigen::Matrix3d k = o.incision_stiffness.isZero()
                                 ? Eigen::Matrix3d(Eigen::Matrix3d::Identity() * o.tissue_stiffness)
                                 : o.incision_stiffness;
@@ -369,18 +369,18 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
   const double amplitude = beating ? o.beat_amplitude : 0.0;
   // The truth, and the local model with the prior error.
   detail::KelvinVoigtModel truth_kv(o.tissue_stiffness, o.tissue_damping, amplitude, o.beat_hz);
-  IncisionForcePredictor truth_incision(detail::incisionParams(o, 1.0));
+  haptics::IncisionForcePredictor truth_incision(detail::incisionParams(o, 1.0));
   detail::TeleopModel model =
       incision ? detail::TeleopModel(detail::incisionParams(o, 1.0 + o.incision_model_error))
                : detail::TeleopModel(detail::KelvinVoigtModel((1.0 + o.model_error) * o.tissue_stiffness,
                                                               o.tissue_damping, amplitude, o.beat_hz));
-  DelayCompensator<detail::TeleopModel> compensator(model, o.compensator);
-  PassivityOptions po = o.passivity;
+  haptics::DelayCompensator<detail::TeleopModel> compensator(model, o.compensator);
+  haptics::PassivityOptions po = o.passivity;
   po.period = dt;
-  PassivityController<1> passivity(po);
-  RawFeedback<1> raw;
-  LowPassFeedback<1> lowpass(o.lowpass_cutoff_hz, dt);
-  WaveVariables<1> wave(o.wave_impedance);
+  haptics::PassivityController<1> passivity(po);
+  haptics::RawFeedback<1> raw;
+  haptics::LowPassFeedback<1> lowpass(o.lowpass_cutoff_hz, dt);
+  haptics::WaveVariables<1> wave(o.wave_impedance);
 
   TeleopTrace tr;
   tr.round_trip = o.network.round_trip;
@@ -484,7 +484,7 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
       k_true *= o.step_factor;
     double f_tissue = 0.0;
     if (incision) {
-      BladeState b;
+      haptics::BladeState b;
       b.position = Eigen::Vector3d(0.0, 0.0, -xs);
       b.velocity = Eigen::Vector3d(0.0, 0.0, -vs);
       Eigen::Vector3d f;
@@ -586,4 +586,4 @@ inline TeleopMetrics compareTeleoperation(const TeleopTrace& run, const TeleopTr
   return m;
 }
 
-}  // namespace fulcrum::haptics
+}  // namespace fulcrum::sim

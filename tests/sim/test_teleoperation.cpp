@@ -8,9 +8,10 @@
 #include <gtest/gtest.h>
 
 #include "fulcrum/haptics.hpp"
+#include "fulcrum/sim/teleoperation.hpp"
 #include "test_support.hpp"
 
-namespace fulcrum::haptics {
+namespace fulcrum::sim {
 namespace {
 
 TeleopMetrics mean(const TeleopOptions& o, int seeds = 5) {
@@ -141,4 +142,4 @@ TEST(TeleoperationTest, BadOptionsAreNamed) {
 }
 
 }  // namespace
-}  // namespace fulcrum::haptics
+}  // namespace fulcrum::sim

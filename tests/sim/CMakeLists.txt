@@ -1,0 +1,3 @@
+fulcrum_add_test_module(sim
+  test_delay_channel.cpp
+  test_teleoperation.cpp)
