@@ -13,19 +13,33 @@ option(FULCRUM_WARNINGS_AS_ERRORS "Treat warnings in fulcrum's own tests, exampl
 
 include(GNUInstallDirs)
 
+# Outside packages. fulcrum's own tests, examples and benchmarks use every module, so for them each
+# package is REQUIRED; a parent project (add_subdirectory, FULCRUM_BUILD_* off) gets the modules whose
+# packages are present and a message for each one left out — fulcrum::core and fulcrum::kinematics need
+# only Eigen.
+if(FULCRUM_BUILD_TESTS OR FULCRUM_BUILD_EXAMPLES OR FULCRUM_BUILD_BENCHMARKS)
+  set(fulcrum_required REQUIRED)
+else()
+  set(fulcrum_required QUIET)
+endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(CHOLMOD REQUIRED)
-# fem's multi-rate simulation runs its deformation loop on a std::thread.
-find_package(Threads REQUIRED)
-# JSON files (system configuration, task definitions): Debian's nlohmann-json3-dev, header-only.
-find_package(nlohmann_json 3 REQUIRED)
+# The fem module's sparse LDLᵀ.
+find_package(CHOLMOD ${fulcrum_required})
+# fem's multi-rate simulation runs its deformation loop on a std::thread; so do the MXT client's pacing
+# and the simulated controller.
+find_package(Threads ${fulcrum_required})
+# The io module's JSON layer (system configuration, task files, knowledge bases): Debian's
+# nlohmann-json3-dev, header-only.
+find_package(nlohmann_json 3 ${fulcrum_required})
 # The teleoperation link's authenticated encryption (ChaCha20-Poly1305): Debian's libsodium-dev.
 # Only the `net` module needs it.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET GLOBAL libsodium)
+find_package(PkgConfig ${fulcrum_required})
+if(PkgConfig_FOUND)
+  pkg_check_modules(SODIUM ${fulcrum_required} IMPORTED_TARGET GLOBAL libsodium)
+endif()
 # The stereo endoscope's calibration files (ROS camera_info YAML): Debian's libyaml-cpp-dev. Only the
 # `drivers` module needs it.
-find_package(yaml-cpp REQUIRED)
+find_package(yaml-cpp ${fulcrum_required})
 
 # ---------------------------------------------------------------------------------------------------
 # Generated headers
@@ -37,10 +51,10 @@ configure_file(cmake/version.hpp.in "${FULCRUM_GENERATED_INCLUDE_DIR}/fulcrum/co
 # CTest docs.module_graph, keeps the two equal; the graph is drawn in docs/index.md).
 set(FULCRUM_MODULES core kinematics trajectory fem io task skill vision haptics net drivers sim)
 set(fulcrum_deps_core Eigen3::Eigen)
-set(fulcrum_deps_kinematics fulcrum_core fulcrum_io)
+set(fulcrum_deps_kinematics fulcrum_core)
 set(fulcrum_deps_trajectory fulcrum_core)
 set(fulcrum_deps_fem fulcrum_core SuiteSparse::CHOLMOD Threads::Threads)
-set(fulcrum_deps_io fulcrum_core nlohmann_json::nlohmann_json)
+set(fulcrum_deps_io fulcrum_core fulcrum_kinematics nlohmann_json::nlohmann_json)
 set(fulcrum_deps_task fulcrum_core fulcrum_io)
 set(fulcrum_deps_skill fulcrum_task fulcrum_trajectory fulcrum_kinematics fulcrum_io)
 set(fulcrum_deps_vision fulcrum_core fulcrum_kinematics)
@@ -51,7 +65,55 @@ set(fulcrum_deps_drivers fulcrum_core fulcrum_kinematics fulcrum_vision fulcrum_
 set(fulcrum_deps_sim fulcrum_core fulcrum_kinematics fulcrum_io fulcrum_skill fulcrum_vision fulcrum_haptics
   fulcrum_net fulcrum_drivers Threads::Threads)
 
+# The package's components: each module with the modules it needs (transitively; FULCRUM_MODULES is in
+# dependency order) and the outside packages they need, written into fulcrumConfig.cmake so that
+# find_package(fulcrum CONFIG COMPONENTS core kinematics) looks only for Eigen.
+set(fulcrum_package_of_Eigen3::Eigen Eigen3)
+set(fulcrum_package_of_SuiteSparse::CHOLMOD CHOLMOD)
+set(fulcrum_package_of_Threads::Threads Threads)
+set(fulcrum_package_of_nlohmann_json::nlohmann_json nlohmann_json)
+set(fulcrum_package_of_PkgConfig::SODIUM sodium)
+set(fulcrum_package_of_yaml-cpp yaml-cpp)
+# A module is built when its outside packages were found and the modules it needs are built.
+set(FULCRUM_BUILT_MODULES "")
 foreach(module IN LISTS FULCRUM_MODULES)
+  set(missing "")
+  foreach(dep IN LISTS fulcrum_deps_${module})
+    if(dep MATCHES "^fulcrum_(.+)$")
+      if(NOT CMAKE_MATCH_1 IN_LIST FULCRUM_BUILT_MODULES)
+        list(APPEND missing "fulcrum::${CMAKE_MATCH_1}")
+      endif()
+    elseif(NOT TARGET ${dep})
+      list(APPEND missing ${dep})
+    endif()
+  endforeach()
+  if(missing)
+    list(JOIN missing ", " missing)
+    message(STATUS "fulcrum: module ${module} left out (needs ${missing})")
+  else()
+    list(APPEND FULCRUM_BUILT_MODULES ${module})
+  endif()
+endforeach()
+set(FULCRUM_COMPONENT_TABLE "set(_fulcrum_components ${FULCRUM_BUILT_MODULES})\n")
+foreach(module IN LISTS FULCRUM_MODULES)
+  set(fulcrum_closure_${module} "")
+  set(fulcrum_packages_${module} "")
+  foreach(dep IN LISTS fulcrum_deps_${module})
+    if(dep MATCHES "^fulcrum_(.+)$")
+      list(APPEND fulcrum_closure_${module} ${CMAKE_MATCH_1} ${fulcrum_closure_${CMAKE_MATCH_1}})
+      list(APPEND fulcrum_packages_${module} ${fulcrum_packages_${CMAKE_MATCH_1}})
+    else()
+      list(APPEND fulcrum_packages_${module} ${fulcrum_package_of_${dep}})
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES fulcrum_closure_${module})
+  list(REMOVE_DUPLICATES fulcrum_packages_${module})
+  string(APPEND FULCRUM_COMPONENT_TABLE
+    "set(_fulcrum_modules_${module} ${fulcrum_closure_${module}})\n"
+    "set(_fulcrum_packages_${module} ${fulcrum_packages_${module}})\n")
+endforeach()
+
+foreach(module IN LISTS FULCRUM_BUILT_MODULES)
   add_library(fulcrum_${module} INTERFACE)
   add_library(fulcrum::${module} ALIAS fulcrum_${module})
   set_target_properties(fulcrum_${module} PROPERTIES EXPORT_NAME ${module})
@@ -67,7 +129,7 @@ endforeach()
 add_library(fulcrum_fulcrum INTERFACE)
 add_library(fulcrum::fulcrum ALIAS fulcrum_fulcrum)
 set_target_properties(fulcrum_fulcrum PROPERTIES EXPORT_NAME fulcrum)
-foreach(module IN LISTS FULCRUM_MODULES)
+foreach(module IN LISTS FULCRUM_BUILT_MODULES)
   if(NOT module STREQUAL "sim")
     target_link_libraries(fulcrum_fulcrum INTERFACE fulcrum_${module})
   endif()
@@ -119,7 +181,7 @@ if(FULCRUM_INSTALL)
   install(DIRECTORY "${FULCRUM_GENERATED_INCLUDE_DIR}/" DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
   # Trained parameter files (the skill module's boundary scorer), for skill::loadBoundaryScorer.
   install(DIRECTORY data/ DESTINATION "${CMAKE_INSTALL_DATADIR}/fulcrum")
-  list(TRANSFORM FULCRUM_MODULES PREPEND fulcrum_ OUTPUT_VARIABLE fulcrum_module_targets)
+  list(TRANSFORM FULCRUM_BUILT_MODULES PREPEND fulcrum_ OUTPUT_VARIABLE fulcrum_module_targets)
   install(TARGETS fulcrum_fulcrum ${fulcrum_module_targets} EXPORT fulcrumTargets)
   install(EXPORT fulcrumTargets NAMESPACE fulcrum:: DESTINATION "${FULCRUM_CMAKE_DIR}")
   configure_package_config_file(cmake/fulcrumConfig.cmake.in "${PROJECT_BINARY_DIR}/fulcrumConfig.cmake"

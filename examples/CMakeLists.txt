@@ -12,7 +12,7 @@ if(FULCRUM_BUILD_TESTS)
   set_tests_properties(example.core_tour PROPERTIES LABELS example)
 endif()
 
-fulcrum_add_example(fulcrum-gantry MODULES kinematics SOURCES gantry/main.cpp)
+fulcrum_add_example(fulcrum-gantry MODULES kinematics io SOURCES gantry/main.cpp)
 if(FULCRUM_BUILD_TESTS)
   add_test(NAME example.gantry COMMAND fulcrum-gantry --seconds 1 --out ${CMAKE_CURRENT_BINARY_DIR}/gantry-test)
   add_test(NAME example.gantry_config

@@ -71,6 +71,46 @@ if(NOT FULCRUM_SKIP_CONSUMER_TESTS)
             -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-subdirectory
             -DGENERATOR=${CMAKE_GENERATOR} -P "${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake")
   set_tests_properties(consumer.installed consumer.subdirectory PROPERTIES LABELS consumer TIMEOUT 600)
+  # One project per component against an installed prefix, with every outside package the component
+  # does not need hidden from CMake: `find_package(fulcrum CONFIG COMPONENTS kinematics)` works with only
+  # Eigen, and no header of a component includes a library it does not link.
+  add_test(NAME consumer.component_prefix
+    COMMAND "${CMAKE_COMMAND}" --install "${PROJECT_BINARY_DIR}" --prefix "${CMAKE_CURRENT_BINARY_DIR}/component-prefix")
+  set_tests_properties(consumer.component_prefix PROPERTIES FIXTURES_SETUP component_prefix LABELS consumer)
+  set(fulcrum_hide_name_nlohmann_json nlohmann_json)
+  set(fulcrum_hide_name_Threads Threads)
+  set(fulcrum_hide_name_sodium PkgConfig)
+  set(fulcrum_hide_name_yaml-cpp yaml-cpp)
+  set(fulcrum_hide_name_CHOLMOD CHOLMOD)
+  foreach(module IN LISTS FULCRUM_MODULES)
+    set(hidden "")
+    foreach(p nlohmann_json Threads sodium yaml-cpp CHOLMOD)
+      if(NOT p IN_LIST fulcrum_packages_${module})
+        list(APPEND hidden ${fulcrum_hide_name_${p}})
+      endif()
+    endforeach()
+    # Lists travel as comma-separated words (run_component.cmake splits them).
+    string(REPLACE ";" "," allowed "${fulcrum_packages_${module}}")
+    string(REPLACE ";" "," hidden "${hidden}")
+    add_test(NAME consumer.component.${module}
+      COMMAND "${CMAKE_COMMAND}" -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/component-prefix
+              -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/component-${module}
+              -DGENERATOR=${CMAKE_GENERATOR} -DCOMPONENT=${module} "-DALLOWED=${allowed}" "-DHIDDEN=${hidden}"
+              -P "${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_component.cmake")
+    set_tests_properties(consumer.component.${module} PROPERTIES FIXTURES_REQUIRED component_prefix
+                         LABELS consumer TIMEOUT 300)
+  endforeach()
+  # The same by add_subdirectory: with only Eigen, a parent project gets fulcrum::core and
+  # fulcrum::kinematics (the other modules are left out with a message).
+  foreach(module core kinematics)
+    add_test(NAME consumer.component_subdirectory.${module}
+      COMMAND "${CMAKE_COMMAND}" -DSUBDIRECTORY=ON -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+              -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/component-subdirectory-${module}
+              -DGENERATOR=${CMAKE_GENERATOR} -DCOMPONENT=${module} -DALLOWED=Eigen3
+              -DHIDDEN=nlohmann_json,Threads,PkgConfig,yaml-cpp,CHOLMOD
+              -P "${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_component.cmake")
+    set_tests_properties(consumer.component_subdirectory.${module} PROPERTIES LABELS consumer TIMEOUT 300)
+  endforeach()
   # A configure without CHOLMOD must fail with a message naming the Debian package.
   add_test(NAME consumer.findcholmod_message
     COMMAND "${CMAKE_COMMAND}" -DSOURCE_DIR=${PROJECT_SOURCE_DIR}

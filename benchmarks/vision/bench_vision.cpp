@@ -89,15 +89,15 @@ BENCHMARK(BM_StructuredStereoLaw);
 void BM_SwitchingServoStep(benchmark::State& state) {
   StereoRig<double> rig;
   rig.left.k1 = rig.right.k1 = -0.25;
-  rig.R_T_L = extrinsics();
+  rig.T_R_L = extrinsics();
   SwitchingServo<double> servo(rig, SwitchingOptions<double>{});
   ServoMeasurement<double> m;
   m.tool_in_camera << 0.004, 0.002, 0.09;
   (void)rig.left.project(m.tool_in_camera, m.tool_left);
-  (void)rig.right.project(Eigen::Vector3d(rig.R_T_L * m.tool_in_camera), m.tool_right);
+  (void)rig.right.project(Eigen::Vector3d(rig.T_R_L * m.tool_in_camera), m.tool_right);
   const Eigen::Vector3d target(0.0, 0.0, 0.088);
   (void)rig.left.project(target, m.target_left);
-  (void)rig.right.project(Eigen::Vector3d(rig.R_T_L * target), m.target_right);
+  (void)rig.right.project(Eigen::Vector3d(rig.T_R_L * target), m.target_right);
   m.tool_detected = m.target_detected = true;
   Eigen::Vector3d v;
   double t = 0;

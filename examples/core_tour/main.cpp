@@ -19,8 +19,8 @@ int main() {
   Quaterniond q_goal;
   if (fromAxisAngle(Eigen::Vector3d(0.2, 1.0, 0.1), 1.2, q_goal) != Status::kOk) return 1;
 
-  Isometry3d cam_T_tip = Isometry3d::Identity();  // camera looking at the tip from 8 cm
-  cam_T_tip.translation() << 0.01, -0.02, 0.08;
+  Isometry3d T_cam_tip = Isometry3d::Identity();  // camera looking at the tip from 8 cm
+  T_cam_tip.translation() << 0.01, -0.02, 0.08;
 
   RingBuffer<Stamped<Eigen::Vector3d>, kDelay> delay_line;
   Quaterniond q_prev = q_start;
@@ -39,7 +39,7 @@ int main() {
     Twistd xi_tip;
     xi_tip << 0.0, 0.0, 0.005, omega_tip;  // 5 mm/s insertion along the shaft
     Twistd xi_cam;
-    if (transformTwist(cam_T_tip, xi_tip, xi_cam) != Status::kOk) return 1;
+    if (transformTwist(T_cam_tip, xi_tip, xi_cam) != Status::kOk) return 1;
     max_speed_cam = std::max(max_speed_cam, xi_cam.head<3>().norm());
 
     // The force sensor sends a sample per cycle through the delay line; one sample is corrupt.

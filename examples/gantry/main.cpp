@@ -18,6 +18,7 @@
 #include <vector>
 
 #include <fulcrum/core/version.hpp>
+#include <fulcrum/io/system_config_file.hpp>
 #include <fulcrum/kinematics.hpp>
 
 namespace {
@@ -74,7 +75,7 @@ int main(int argc, char** argv) {
   }
   SystemConfig config;
   try {
-    config = config_path.empty() ? SystemConfig::paperDefault() : loadSystemConfig(config_path);
+    config = config_path.empty() ? SystemConfig::paperDefault() : fulcrum::io::loadSystemConfig(config_path);
   } catch (const fulcrum::InvalidInput& e) {
     std::fprintf(stderr, "fulcrum-gantry: %s\n", e.what());
     return 2;

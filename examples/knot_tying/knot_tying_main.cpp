@@ -76,8 +76,8 @@ int main(int argc, char** argv) {
     fs::Environment demo_env;
     demo_env.objects["site"] = Eigen::Isometry3d::Identity();
     const fs::LearnResult learnt = fs::learn(task, demo.demo, demo_env);
-    if (!learnt.ok) {
-      std::printf("rejected: %s\n", learnt.reason.c_str());
+    if (!learnt.report.ok()) {
+      std::printf("rejected: %s\n", learnt.report.reason.c_str());
       return 1;
     }
     std::printf("segmentation by task '%s': accepted, %zu segments\n", task.name.c_str(),

@@ -153,8 +153,8 @@ bool partBReal(const Options& o, std::string& report) {
     const Similarity m = similarityOf(t.demo);
     const skill::LearnResult learnt = skill::learnGestures(mapped(t.demo, m), b, demo_env);
     std::string why;
-    if (!learnt.ok) {
-      why = learnt.reason;
+    if (!learnt.report.ok()) {
+      why = learnt.report.reason;
     } else {
       skill::TrocarFeasibility trocars(cfg);
       skill::InstantiationOptions io;
@@ -221,8 +221,8 @@ bool partB(const Options& o, std::string& report) {
   skill::Environment demo_env;
   demo_env.objects["site"] = Eigen::Isometry3d::Identity();
   const skill::LearnResult learnt = skill::learn(task, demo.demo, demo_env);
-  if (!learnt.ok) {
-    report += "(b) knot tying: the demonstration was rejected: " + learnt.reason + "\n";
+  if (!learnt.report.ok()) {
+    report += "(b) knot tying: the demonstration was rejected: " + learnt.report.reason + "\n";
     return false;
   }
   skill::saveKnowledgeBase(learnt.knowledge, o.out + "/b_knowledge.json");

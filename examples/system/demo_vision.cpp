@@ -60,7 +60,7 @@ bool partC(const Options& o, std::string& report) {
     camera_drift = std::max(camera_drift, (e.robot - scene.endoscopeJoints().robot).cwiseAbs().maxCoeff());
     return hw.track(q);
   };
-  sim::ServoLoopSettings ls;
+  sim::ServoLoopOptions ls;
   ls.duration = o.quick ? 5.0 : 8.0;
   ls.record = true;
   const sim::ServoRun r = sim::runServo(scene, start, target, sim::ServoErrors{}, ls, rng, robots);

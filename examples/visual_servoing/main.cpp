@@ -171,7 +171,7 @@ int main(int argc, char** argv) {
   Vector3d first_target;
   for (const Config& c : configs) {
     std::mt19937_64 rng(20261215);  // the same targets for every configuration
-    ServoLoopSettings ls;
+    ServoLoopOptions ls;
     ls.servo.allow_ibvs = c.ibvs;
     std::vector<double> err, jump;
     int converged = 0;

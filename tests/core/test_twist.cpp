@@ -30,52 +30,52 @@ Twistd randomTwist(std::mt19937_64& rng) {
 TEST(Twist, CompositionAndInverseIdentities) {
   std::mt19937_64 rng(test::kSeed + 10);
   for (std::size_t i = 0; i < test::randomCount(10000); ++i) {
-    const Isometry3d a_T_b = randomPose(rng);
-    const Isometry3d b_T_c = randomPose(rng);
-    Matrix6d a_V_b, b_V_c, a_V_c, b_V_a;
-    ASSERT_EQ(twistTransform(a_T_b, a_V_b), Status::kOk);
-    ASSERT_EQ(twistTransform(b_T_c, b_V_c), Status::kOk);
-    ASSERT_EQ(twistTransform(Isometry3d(a_T_b * b_T_c), a_V_c), Status::kOk);
-    ASSERT_EQ(twistTransform(Isometry3d(a_T_b.inverse()), b_V_a), Status::kOk);
-    EXPECT_LE((a_V_b * b_V_c - a_V_c).cwiseAbs().maxCoeff(), 1e-14);
-    EXPECT_LE((a_V_b * b_V_a - Matrix6d::Identity()).cwiseAbs().maxCoeff(), 1e-14);
-    EXPECT_LE((b_V_a - a_V_b.inverse()).cwiseAbs().maxCoeff(), 1e-13);
+    const Isometry3d T_a_b = randomPose(rng);
+    const Isometry3d T_b_c = randomPose(rng);
+    Matrix6d V_a_b, V_b_c, V_a_c, V_b_a;
+    ASSERT_EQ(twistTransform(T_a_b, V_a_b), Status::kOk);
+    ASSERT_EQ(twistTransform(T_b_c, V_b_c), Status::kOk);
+    ASSERT_EQ(twistTransform(Isometry3d(T_a_b * T_b_c), V_a_c), Status::kOk);
+    ASSERT_EQ(twistTransform(Isometry3d(T_a_b.inverse()), V_b_a), Status::kOk);
+    EXPECT_LE((V_a_b * V_b_c - V_a_c).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_LE((V_a_b * V_b_a - Matrix6d::Identity()).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_LE((V_b_a - V_a_b.inverse()).cwiseAbs().maxCoeff(), 1e-13);
   }
 }
 
 TEST(Twist, DirectFormEqualsMatrixForm) {
   std::mt19937_64 rng(test::kSeed + 11);
   for (std::size_t i = 0; i < test::randomCount(1000); ++i) {
-    const Isometry3d a_T_b = randomPose(rng);
+    const Isometry3d T_a_b = randomPose(rng);
     const Twistd xi_b = randomTwist(rng);
-    Matrix6d a_V_b;
+    Matrix6d V_a_b;
     Twistd xi_a;
-    ASSERT_EQ(twistTransform(a_T_b, a_V_b), Status::kOk);
-    ASSERT_EQ(transformTwist(a_T_b, xi_b, xi_a), Status::kOk);
-    EXPECT_LE((xi_a - a_V_b * xi_b).norm(), 1e-14);
+    ASSERT_EQ(twistTransform(T_a_b, V_a_b), Status::kOk);
+    ASSERT_EQ(transformTwist(T_a_b, xi_b, xi_a), Status::kOk);
+    EXPECT_LE((xi_a - V_a_b * xi_b).norm(), 1e-14);
   }
 }
 
 TEST(Twist, PowerIsFrameIndependent) {
   std::mt19937_64 rng(test::kSeed + 12);
   for (std::size_t i = 0; i < test::randomCount(1000); ++i) {
-    const Isometry3d a_T_b = randomPose(rng);
+    const Isometry3d T_a_b = randomPose(rng);
     const Twistd xi_b = randomTwist(rng);
     const Wrenchd w_b = randomTwist(rng);
     Twistd xi_a;
     Wrenchd w_a;
-    ASSERT_EQ(transformTwist(a_T_b, xi_b, xi_a), Status::kOk);
-    ASSERT_EQ(transformWrench(a_T_b, w_b, w_a), Status::kOk);
+    ASSERT_EQ(transformTwist(T_a_b, xi_b, xi_a), Status::kOk);
+    ASSERT_EQ(transformWrench(T_a_b, w_b, w_a), Status::kOk);
     EXPECT_NEAR(w_a.dot(xi_a), w_b.dot(xi_b), 1e-13);
   }
 }
 
 // A body moves with twist xi_b (in its own frame b) for a short time; frame a is rigidly attached
-// (b_T_a fixed). The finite-difference motion of a must equal a_V_b * xi_b.
+// (T_b_a fixed). The finite-difference motion of a must equal V_a_b * xi_b.
 TEST(Twist, MatchesFiniteDifferenceOfRigidMotion) {
   std::mt19937_64 rng(test::kSeed + 13);
   for (int i = 0; i < 100; ++i) {
-    const Isometry3d b_T_a = randomPose(rng);
+    const Isometry3d T_b_a = randomPose(rng);
     const Twistd xi_b = randomTwist(rng);
     const double h = 1e-6;
     Eigen::Matrix3d dR;
@@ -83,14 +83,14 @@ TEST(Twist, MatchesFiniteDifferenceOfRigidMotion) {
     Isometry3d motion_b = Isometry3d::Identity();  // body-frame increment (first order)
     motion_b.linear() = dR;
     motion_b.translation() = h * xi_b.head<3>();
-    const Isometry3d a_T_b = b_T_a.inverse();
-    const Isometry3d delta_a = a_T_b * motion_b * b_T_a;  // the same increment seen from a
+    const Isometry3d T_a_b = T_b_a.inverse();
+    const Isometry3d delta_a = T_a_b * motion_b * T_b_a;  // the same increment seen from a
     Eigen::Vector3d w;
     ASSERT_EQ(logSO3(delta_a.linear(), w), Status::kOk);
     Twistd fd;
     fd << delta_a.translation() / h, w / h;
     Twistd xi_a;
-    ASSERT_EQ(transformTwist(a_T_b, xi_b, xi_a), Status::kOk);
+    ASSERT_EQ(transformTwist(T_a_b, xi_b, xi_a), Status::kOk);
     EXPECT_LE((fd - xi_a).norm(), 1e-5 * (1.0 + xi_a.norm()));
   }
 }

@@ -121,18 +121,18 @@ TEST(CameraInfo, TheShippedEndoscopeCalibrationLoads) {
   const vision::StereoRig<double> rig =
       loadStereoCalibration(kConfig + "endoscope_left.yaml", kConfig + "endoscope_right.yaml",
                             kConfig + "endoscope_extrinsics.yaml");
-  EXPECT_NEAR(rig.R_T_L.translation().x(), -0.0055, 1e-12);
-  EXPECT_NEAR(Eigen::AngleAxisd(rig.R_T_L.linear()).angle(), 0.02, 1e-9);
+  EXPECT_NEAR(rig.T_R_L.translation().x(), -0.0055, 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(rig.T_R_L.linear()).angle(), 0.02, 1e-9);
   // Without the extrinsics file: the rectified pair (identity R, P_r(0,3) = −f·B) gives the baseline.
   const vision::StereoRig<double> rect =
       loadStereoCalibration(kConfig + "endoscope_left.yaml", kConfig + "endoscope_right.yaml");
-  EXPECT_NEAR(rect.R_T_L.translation().x(), -0.0055, 1e-12);
-  EXPECT_NEAR((rect.R_T_L.linear() - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(rect.T_R_L.translation().x(), -0.0055, 1e-12);
+  EXPECT_NEAR((rect.T_R_L.linear() - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-12);
   // The loaded rig triangulates what it projects.
   const Eigen::Vector3d P(0.004, -0.003, 0.08);
   Eigen::Vector2d pl, pr, xl, xr;
   ASSERT_EQ(rig.left.project(P, pl), Status::kOk);
-  ASSERT_EQ(rig.right.project(Eigen::Vector3d(rig.R_T_L * P), pr), Status::kOk);
+  ASSERT_EQ(rig.right.project(Eigen::Vector3d(rig.T_R_L * P), pr), Status::kOk);
   ASSERT_EQ(rig.left.normalize(pl, xl), Status::kOk);
   ASSERT_EQ(rig.right.normalize(pr, xr), Status::kOk);
   Eigen::Vector3d back;

@@ -76,9 +76,9 @@ inline Outcome taskFile(std::string_view in) {
 
 inline Outcome systemConfig(std::string_view in) {
   return refusesCleanly([&] {
-    const kinematics::SystemConfig c = kinematics::parseSystemConfig(std::string(in), "fuzz.json");
+    const kinematics::SystemConfig c = io::parseSystemConfig(std::string(in), "fuzz.json");
     for (std::size_t i = 0; i < c.arms.size(); ++i) (void)c.makeArm(i);
-    (void)kinematics::parseSystemConfig(kinematics::toJson(c), "back.json");
+    (void)io::parseSystemConfig(io::toJson(c), "back.json");
   });
 }
 

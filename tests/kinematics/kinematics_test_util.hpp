@@ -14,7 +14,7 @@ namespace fulcrum::kinematics::test {
 
 struct NamedRobot {
   std::string name;
-  OpwParameters<double> params;
+  OpwParams<double> params;
   JointLimits<double, 6> limits;
 };
 

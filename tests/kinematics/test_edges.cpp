@@ -32,7 +32,7 @@ double angleDistance(double a, double b) { return std::abs(std::remainder(a - b,
 double weightedCost(const JointVector<double>& q, const JointVector<double>& seed) { return (q - seed).squaredNorm(); }
 
 // forward → inverse(seed = q) → nearest(seed = q): the configuration found from q's own pose.
-Status findAgain(const OpwParameters<double>& p, const JointLimits<double, 6>& limits, const JointVector<double>& q,
+Status findAgain(const OpwParams<double>& p, const JointLimits<double, 6>& limits, const JointVector<double>& q,
                  JointVector<double>& out) {
   Isometry3d T;
   OpwSolutions<double> sol;
@@ -49,7 +49,7 @@ struct AtLimitStats {
   double worst_deviation = 0;
 };
 
-AtLimitStats checkAtLimits(const OpwParameters<double>& p, const JointLimits<double, 6>& limits, std::size_t n,
+AtLimitStats checkAtLimits(const OpwParams<double>& p, const JointLimits<double, 6>& limits, std::size_t n,
                            std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
@@ -272,8 +272,8 @@ void expectEveryFieldRefused(const Params& base, const std::vector<std::pair<std
 template <class Params>
 using Fields = std::vector<std::pair<std::string, std::function<double&(Params&)>>>;
 
-Fields<OpwParameters<double>> opwFields() {
-  using P = OpwParameters<double>;
+Fields<OpwParams<double>> opwFields() {
+  using P = OpwParams<double>;
   Fields<P> f = {{"a1", [](P& p) -> double& { return p.a1; }}, {"a2", [](P& p) -> double& { return p.a2; }},
                  {"b", [](P& p) -> double& { return p.b; }},   {"c1", [](P& p) -> double& { return p.c1; }},
                  {"c2", [](P& p) -> double& { return p.c2; }}, {"c3", [](P& p) -> double& { return p.c3; }},
@@ -296,8 +296,8 @@ Fields<JointLimits<double, N>> limitFields() {
   return f;
 }
 
-Fields<InstrumentParameters<double>> instrumentFields() {
-  using P = InstrumentParameters<double>;
+Fields<InstrumentParams<double>> instrumentFields() {
+  using P = InstrumentParams<double>;
   Fields<P> f = {{"shaft_length", [](P& p) -> double& { return p.shaft_length; }},
                  {"pitch_to_yaw", [](P& p) -> double& { return p.pitch_to_yaw; }},
                  {"yaw_to_tip", [](P& p) -> double& { return p.yaw_to_tip; }}};
@@ -335,20 +335,20 @@ TEST(KinematicsEdges, NonFiniteOpwParametersAreRefusedByEveryFunction) {
     return true;
   };
   const auto fields = opwFields();
-  expectEveryFieldRefused<OpwParameters<double>>(
-      p0, fields, [&](const OpwParameters<double>& p) { return forward(p, q, T); },
+  expectEveryFieldRefused<OpwParams<double>>(
+      p0, fields, [&](const OpwParams<double>& p) { return forward(p, q, T); },
       [&] { return (T.matrix().array() == 7.0).all(); }, "forward");
-  expectEveryFieldRefused<OpwParameters<double>>(
-      p0, fields, [&](const OpwParameters<double>& p) { return skeleton(p, q, pts); },
+  expectEveryFieldRefused<OpwParams<double>>(
+      p0, fields, [&](const OpwParams<double>& p) { return skeleton(p, q, pts); },
       [&] { return (pts[3].array() == 7.0).all(); }, "skeleton");
-  expectEveryFieldRefused<OpwParameters<double>>(
-      p0, fields, [&](const OpwParameters<double>& p) { return jacobian(p, q, J); },
+  expectEveryFieldRefused<OpwParams<double>>(
+      p0, fields, [&](const OpwParams<double>& p) { return jacobian(p, q, J); },
       [&] { return (J.array() == 7.0).all(); }, "jacobian");
-  expectEveryFieldRefused<OpwParameters<double>>(
-      p0, fields, [&](const OpwParameters<double>& p) { return inverse(p, T_target, q, sol); }, solUntouched,
+  expectEveryFieldRefused<OpwParams<double>>(
+      p0, fields, [&](const OpwParams<double>& p) { return inverse(p, T_target, q, sol); }, solUntouched,
       "inverse");
   // Finite but invalid parameters: kInvalidArgument.
-  OpwParameters<double> bad = p0;
+  OpwParams<double> bad = p0;
   bad.signs[2] = 0.5;
   EXPECT_EQ(inverse(bad, T_target, q, sol), Status::kInvalidArgument);
   bad = p0;
@@ -388,7 +388,7 @@ TEST(KinematicsEdges, NonFiniteLimitsAndWeightsAreRefusedByNearest) {
 }
 
 TEST(KinematicsEdges, NonFiniteInstrumentAndTrocarAreRefused) {
-  const InstrumentParameters<double> ip0;
+  const InstrumentParams<double> ip0;
   const Trocar<double> tr0;
   const InstrumentJoints<double> qi = (InstrumentJoints<double>() << 0.2, 0.3, -0.1, 0.4).finished();
   InstrumentFrames<double> fr0;
@@ -397,11 +397,11 @@ TEST(KinematicsEdges, NonFiniteInstrumentAndTrocarAreRefused) {
   fr.T_mount_tip.matrix().setConstant(7.0);
   InstrumentJoints<double> qo = InstrumentJoints<double>::Constant(7.0);
   const auto ifields = instrumentFields();
-  expectEveryFieldRefused<InstrumentParameters<double>>(
-      ip0, ifields, [&](const InstrumentParameters<double>& p) { return forward(p, qi, fr); },
+  expectEveryFieldRefused<InstrumentParams<double>>(
+      ip0, ifields, [&](const InstrumentParams<double>& p) { return forward(p, qi, fr); },
       [&] { return (fr.T_mount_tip.matrix().array() == 7.0).all(); }, "instrument forward");
-  expectEveryFieldRefused<InstrumentParameters<double>>(
-      ip0, ifields, [&](const InstrumentParameters<double>& p) { return inverse(p, fr0.T_mount_tip, 0.4, qo); },
+  expectEveryFieldRefused<InstrumentParams<double>>(
+      ip0, ifields, [&](const InstrumentParams<double>& p) { return inverse(p, fr0.T_mount_tip, 0.4, qo); },
       [&] { return (qo.array() == 7.0).all(); }, "instrument inverse");
   EXPECT_EQ(inverse(ip0, fr0.T_mount_tip, 0.4, qo, std::nan("")), Status::kNonFiniteInput);
   EXPECT_EQ(inverse(ip0, fr0.T_mount_tip, 0.4, qo, -1.0), Status::kInvalidArgument);
@@ -414,8 +414,8 @@ TEST(KinematicsEdges, NonFiniteInstrumentAndTrocarAreRefused) {
   ASSERT_EQ(solveRcm(tr0, ip0, tip, rcm0), Status::kOk);
   RcmSolution<double> rcm;
   rcm.depth = 7.0;
-  expectEveryFieldRefused<InstrumentParameters<double>>(
-      ip0, ifields, [&](const InstrumentParameters<double>& p) { return solveRcm(tr0, p, tip, rcm); },
+  expectEveryFieldRefused<InstrumentParams<double>>(
+      ip0, ifields, [&](const InstrumentParams<double>& p) { return solveRcm(tr0, p, tip, rcm); },
       [&] { return rcm.depth == 7.0; }, "solveRcm instrument");
   expectEveryFieldRefused<Trocar<double>>(
       tr0, trocarFields(), [&](const Trocar<double>& t) { return solveRcm(t, ip0, tip, rcm); },
@@ -427,7 +427,7 @@ TEST(KinematicsEdges, NonFiniteInstrumentAndTrocarAreRefused) {
   Trocar<double> negative = tr0;
   negative.min_depth = -0.01;
   EXPECT_EQ(solveRcm(negative, ip0, tip, rcm), Status::kInvalidArgument);
-  InstrumentParameters<double> reversed = ip0;
+  InstrumentParams<double> reversed = ip0;
   std::swap(reversed.limits.lower(1), reversed.limits.upper(1));
   EXPECT_EQ(solveRcm(tr0, reversed, tip, rcm), Status::kInvalidArgument);
   EXPECT_EQ(rcm.depth, 7.0);

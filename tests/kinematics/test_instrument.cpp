@@ -11,7 +11,7 @@ namespace fulcrum::kinematics {
 namespace {
 
 TEST(Instrument, ForwardGeometry) {
-  const InstrumentParameters<double> p;
+  const InstrumentParams<double> p;
   InstrumentFrames<double> f;
   ASSERT_EQ(forward(p, InstrumentJoints<double>::Zero().eval(), f), Status::kOk);
   EXPECT_NEAR(f.T_mount_tip.translation().z(), p.shaft_length + p.pitch_to_yaw + p.yaw_to_tip, 1e-15);
@@ -28,7 +28,7 @@ TEST(Instrument, ForwardGeometry) {
 }
 
 TEST(Instrument, InverseRoundTripsAndRefusesInconsistentPositions) {
-  const InstrumentParameters<double> p;
+  const InstrumentParams<double> p;
   std::mt19937_64 rng(fulcrum::test::kSeed + 401);
   std::uniform_real_distribution<double> u(-1.2, 1.2);
   for (int i = 0; i < 10000; ++i) {
@@ -67,18 +67,18 @@ TEST(Instrument, CouplingRoundTripsAndPreservesPower) {
 }
 
 TEST(Instrument, ValidationNamesTheField) {
-  InstrumentParameters<double> p;
+  InstrumentParams<double> p;
   p.shaft_length = -0.1;
   try {
     validate(p);
     FAIL();
   } catch (const InvalidInput& e) {
-    EXPECT_EQ(e.item(), "InstrumentParameters.shaft_length");
+    EXPECT_EQ(e.item(), "InstrumentParams.shaft_length");
   }
 }
 
 TEST(Instrument, LoopFunctionsDoNotAllocate) {
-  const InstrumentParameters<double> p;
+  const InstrumentParams<double> p;
   const Coupling<double> c = Coupling<double>::makeDefault();
   InstrumentFrames<double> f;
   InstrumentJoints<double> q(0.1, 0.2, 0.3, 0.4);

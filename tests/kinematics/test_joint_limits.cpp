@@ -26,7 +26,7 @@ TEST(JointLimits, NearestCopyUsesTwoPiCopiesInsideTheRange) {
 }
 
 TEST(JointLimits, NearestPicksTheSeedBranchAndOftenOnlyFewAreInLimits) {
-  const OpwParameters<double> p = makeRv6sl<double>();
+  const OpwParams<double> p = makeRv6sl<double>();
   const JointLimits<double, 6> limits = makeRv6slLimits<double>();
   std::mt19937_64 rng(fulcrum::test::kSeed + 200);
   std::size_t histogram[9] = {};
@@ -60,7 +60,7 @@ TEST(JointLimits, NearestPicksTheSeedBranchAndOftenOnlyFewAreInLimits) {
 }
 
 TEST(JointLimits, StatusWhenNoBranchIsInsideTheLimits) {
-  const OpwParameters<double> p = makeRv6sl<double>();
+  const OpwParams<double> p = makeRv6sl<double>();
   JointLimits<double, 6> limits = makeRv6slLimits<double>();
   JointVector<double> q;
   q << 0.2, 0.3, 0.4, 0.5, 0.6, 0.7;

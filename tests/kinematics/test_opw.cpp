@@ -62,7 +62,7 @@ TEST(Opw, RoundTripEveryBranchAllParameterSets) {
 
 TEST(Opw, RoundTripFloat) {
   for (const test::NamedRobot& robot : allRobots()) {
-    const OpwParameters<float> p = robot.params.cast<float>();
+    const OpwParams<float> p = robot.params.cast<float>();
     std::mt19937_64 rng(fulcrum::test::kSeed + 101);
     const std::size_t n = fulcrum::test::randomCount(20000);
     std::size_t found = 0;
@@ -94,7 +94,7 @@ TEST(Opw, RoundTripFloat) {
 }
 
 TEST(Opw, Rv6slDhTableGivesTheSameForwardKinematics) {
-  const OpwParameters<double> p = makeRv6sl<double>();
+  const OpwParams<double> p = makeRv6sl<double>();
   const DhChain<double, 6> dh = makeRv6slDh<double>();
   std::mt19937_64 rng(fulcrum::test::kSeed + 102);
   for (std::size_t i = 0; i < fulcrum::test::randomCount(10000); ++i) {
@@ -108,7 +108,7 @@ TEST(Opw, Rv6slDhTableGivesTheSameForwardKinematics) {
 
 TEST(Opw, ForwardAgreesWithOrocosKdl) {
 #ifdef FULCRUM_HAVE_KDL
-  const OpwParameters<double> p = makeRv6sl<double>();
+  const OpwParams<double> p = makeRv6sl<double>();
   const DhChain<double, 6> dh = makeRv6slDh<double>();
   KDL::Chain chain;
   for (const DhJoint<double>& j : dh.joints) {
@@ -166,7 +166,7 @@ TEST(Opw, JacobianMatchesFiniteDifferences) {
 
 // Exact singular sets: finite solutions that reproduce the pose, the free joint taken from the seed.
 TEST(Opw, WristSingularityIsExactAndDeterministic) {
-  const OpwParameters<double> p = makeRv6sl<double>();
+  const OpwParams<double> p = makeRv6sl<double>();
   for (const double t5 : {0.0, 1e-9, -1e-9, 1e-7}) {
     JointVector<double> q;
     q << 0.3, 0.2, 0.4, 0.7, t5, -0.5;
@@ -205,7 +205,7 @@ TEST(Opw, WristSingularityIsExactAndDeterministic) {
 }
 
 TEST(Opw, ShoulderSingularityWristCentreOnJ1Axis) {
-  const OpwParameters<double> p = makeRv6sl<double>();
+  const OpwParams<double> p = makeRv6sl<double>();
   // Straight up (q = 0 puts the wrist centre at x = a1): find a configuration with the wrist centre on
   // the axis by choosing θ2, θ3 so that x = 0, then solve it.
   JointVector<double> q = JointVector<double>::Zero();
@@ -250,7 +250,7 @@ TEST(Opw, ShoulderSingularityWristCentreOnJ1Axis) {
 
 TEST(Opw, StretchedElbowIsExact) {
   for (const test::NamedRobot& robot : allRobots()) {
-    const OpwParameters<double>& p = robot.params;
+    const OpwParams<double>& p = robot.params;
     // φ = θ3 + atan2(a2, c3) = 0: the forearm line continues the upper arm.
     JointVector<double> q;
     q << 0.2, 0.3, 0, 0.4, 0.9, -0.2;
@@ -278,7 +278,7 @@ TEST(Opw, StretchedElbowIsExact) {
 }
 
 TEST(Opw, UnreachableTargetsAreRefusedWithoutNaN) {
-  const OpwParameters<double> p = makeRv6sl<double>();
+  const OpwParams<double> p = makeRv6sl<double>();
   OpwSolutions<double> sol;
   sol.q[0].setConstant(42.0);
   Isometry3<double> T = Isometry3<double>::Identity();
@@ -296,7 +296,7 @@ TEST(Opw, UnreachableTargetsAreRefusedWithoutNaN) {
 }
 
 TEST(Opw, NonFiniteAndNonRigidInputGiveStatus) {
-  const OpwParameters<double> p = makeRv6sl<double>();
+  const OpwParams<double> p = makeRv6sl<double>();
   JointVector<double> q = JointVector<double>::Zero();
   Isometry3<double> T = Isometry3<double>::Identity();
   q(2) = std::numeric_limits<double>::quiet_NaN();
@@ -315,13 +315,13 @@ TEST(Opw, NonFiniteAndNonRigidInputGiveStatus) {
 }
 
 TEST(Opw, InvalidParametersThrowNamingTheField) {
-  OpwParameters<double> p = makeRv6sl<double>();
+  OpwParams<double> p = makeRv6sl<double>();
   p.c2 = -1;
   try {
     validate(p);
     FAIL() << "expected InvalidInput";
   } catch (const InvalidInput& e) {
-    EXPECT_EQ(e.item(), "OpwParameters.c2");
+    EXPECT_EQ(e.item(), "OpwParams.c2");
   }
   p = makeRv6sl<double>();
   p.signs[3] = 0.5;
@@ -329,7 +329,7 @@ TEST(Opw, InvalidParametersThrowNamingTheField) {
 }
 
 TEST(Opw, LoopFunctionsDoNotAllocate) {
-  const OpwParameters<double> p = makeRv6sl<double>();
+  const OpwParams<double> p = makeRv6sl<double>();
   const JointLimits<double, 6> limits = makeRv6slLimits<double>();
   JointVector<double> q;
   q << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6;

@@ -240,7 +240,7 @@ TEST(GestureTask, OneTaskletPerGestureAndArmOrderedAndSynchronous) {
   const GestureTask g = gestureTask(d, b);
   ASSERT_EQ(g.task.tasklets.size(), 8U);  // 4 gestures × 2 arms
   EXPECT_TRUE(g.task.validate().empty());
-  ASSERT_TRUE(g.segmentation.accepted);
+  ASSERT_TRUE(g.segmentation.report.ok());
   ASSERT_EQ(g.segmentation.segments.size(), 8U);
   const std::size_t cuts[] = {0, 60, 150, 200, 299};
   for (std::size_t k = 0; k < 4; ++k) {
@@ -262,7 +262,7 @@ TEST(GestureTask, OneTaskletPerGestureAndArmOrderedAndSynchronous) {
   Environment env;
   env.objects["site"] = Eigen::Isometry3d::Identity();
   const LearnResult l = learnGestures(d, b, env);
-  ASSERT_TRUE(l.ok) << l.reason;
+  ASSERT_TRUE(l.report.ok()) << l.report.reason;
   const Instantiation inst = instantiate(l.knowledge, env);
   ASSERT_EQ(inst.arms.size(), 2U);
   EXPECT_LT((inst.arms[0].pose.front().translation() - d.arms[0].position.front()).norm(), 2e-3);
@@ -335,7 +335,7 @@ TEST(JigsawsKnotTying, EveryTrialLearnsAGestureTaskThatInstantiates) {
   for (const LabelledTrial& t : knotTying()) {
     const std::vector<GestureBoundary> b = segmentWithScorer(t.demo, s);
     const LearnResult l = learnGestures(t.demo, b, env);
-    ASSERT_TRUE(l.ok) << t.name << ": " << l.reason;
+    ASSERT_TRUE(l.report.ok()) << t.name << ": " << l.report.reason;
     EXPECT_EQ(l.knowledge.task.tasklets.size(), 2 * (b.size() + 1)) << t.name;
     const Instantiation inst = instantiate(l.knowledge, env);
     EXPECT_TRUE(inst.schedule.consistent) << t.name;

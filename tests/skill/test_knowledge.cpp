@@ -70,7 +70,7 @@ bool bitwiseEqual(const Instantiation& a, const Instantiation& b) {
 
 TEST(KnowledgeBase, SaveLoadInstantiateIsBitwiseTheSame) {
   const LearnResult& r = learnt();
-  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_TRUE(r.report.ok()) << r.report.reason;
   const std::string path = ::testing::TempDir() + "/fulcrum_kb.json";
   saveKnowledgeBase(r.knowledge, path);
   const KnowledgeBase loaded = loadKnowledgeBase(path);
@@ -82,7 +82,7 @@ TEST(KnowledgeBase, SaveLoadInstantiateIsBitwiseTheSame) {
 
 TEST(Instantiation, FollowsTheAnchorAndKeepsTheSchedule) {
   const LearnResult& r = learnt();
-  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_TRUE(r.report.ok()) << r.report.reason;
   const Environment e1 = patient(0.0), e2 = patient(0.4);
   const Instantiation a = instantiate(r.knowledge, e1), b = instantiate(r.knowledge, e2);
   ASSERT_EQ(a.time.size(), b.time.size());
@@ -126,7 +126,7 @@ TEST(Instantiation, FollowsTheAnchorAndKeepsTheSchedule) {
 
 TEST(Instantiation, TrocarFeasibilityReportsTheFirstFailure) {
   const LearnResult& r = learnt();
-  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_TRUE(r.report.ok()) << r.report.reason;
   const kinematics::SystemConfig system = kinematics::SystemConfig::paperDefault();
   TrocarFeasibility ok_check(system);
   InstantiationOptions o;
@@ -162,7 +162,7 @@ TEST(Instantiation, TrocarFeasibilityReportsTheFirstFailure) {
 
 TEST(Instantiation, AroundAnObstacleByTheFlowField) {
   const LearnResult& r = learnt();
-  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_TRUE(r.report.ok()) << r.report.reason;
   Environment env = patient();
   const Instantiation plain = instantiate(r.knowledge, env);
   // A 4 mm sphere on the middle of left_wind's path.
@@ -238,7 +238,7 @@ TEST(FlowField, KeepsTheShapeAndTheClearance) {
 
 TEST(KnowledgeBase, MalformedFilesAreRefusedNamingTheField) {
   const LearnResult& r = learnt();
-  ASSERT_TRUE(r.ok) << r.reason;
+  ASSERT_TRUE(r.report.ok()) << r.report.reason;
   const std::string good = toJson(r.knowledge);
   const auto refuse = [&](const std::string& from, const std::string& to, const std::string& expect,
                           bool last = false) {

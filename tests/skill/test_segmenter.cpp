@@ -62,7 +62,7 @@ TEST(Segmenter, RecognisesEveryTaskletOfTheGenerator) {
       for (std::uint64_t seed = 1; seed <= 5; ++seed) {
         const SyntheticDemonstration d = makeSyntheticDemonstration(followOptions(rate, sigma, seed));
         const SegmentationResult r = fsm.run(d.demo);
-        ASSERT_TRUE(r.accepted) << r.reason << " (rate " << rate << ", σ " << sigma << ", seed " << seed
+        ASSERT_TRUE(r.report.ok()) << r.report.reason << " (rate " << rate << ", σ " << sigma << ", seed " << seed
                                 << ")";
         ASSERT_EQ(r.segments.size(), 8U);
         for (std::size_t a = 0; a < 2; ++a) {
@@ -85,7 +85,7 @@ TEST(Segmenter, RecognisesEveryTaskletOfTheGenerator) {
           }
         }
         const ExtractionResult x = extractPrimitives(d.demo, r, task);
-        EXPECT_TRUE(x.accepted) << (x.rejections.empty() ? "" : x.rejections.front());
+        EXPECT_TRUE(x.report.ok()) << (x.rejections.empty() ? "" : x.rejections.front());
         ++runs;
       }
     }
@@ -101,7 +101,7 @@ TEST(Segmenter, ThreeArms) {
     const SyntheticDemonstration d = makeSyntheticDemonstration(o);
     ASSERT_EQ(d.demo.arms.size(), 3U);
     const SegmentationResult r = TaskAutomaton(task).run(d.demo);
-    ASSERT_TRUE(r.accepted) << r.reason;
+    ASSERT_TRUE(r.report.ok()) << r.report.reason;
     ASSERT_EQ(r.segments.size(), 12U);
     int assist = 0;
     for (const Segment& s : r.segments) {
@@ -112,7 +112,7 @@ TEST(Segmenter, ThreeArms) {
       ++assist;
     }
     EXPECT_EQ(assist, 4);
-    EXPECT_TRUE(extractPrimitives(d.demo, r, task).accepted);
+    EXPECT_TRUE(extractPrimitives(d.demo, r, task).report.ok());
   }
 }
 
@@ -130,9 +130,9 @@ TEST(Segmenter, TheHelixIsRejectedThePlanarArcsAccepted) {
       o.seed = test::kSeed;
       const SyntheticDemonstration d = makeSyntheticDemonstration(o);  // right_last = helix
       const SegmentationResult r = TaskAutomaton(task).run(d.demo);
-      ASSERT_TRUE(r.accepted) << r.reason;
+      ASSERT_TRUE(r.report.ok()) << r.report.reason;
       const ExtractionResult x = extractPrimitives(d.demo, r, task);
-      EXPECT_FALSE(x.accepted);
+      EXPECT_FALSE(x.report.ok());
       ASSERT_EQ(x.rejections.size(), 1U);  // the three planar arcs pass
       EXPECT_NE(x.rejections[0].find("right_loop"), std::string::npos) << x.rejections[0];
       EXPECT_NE(x.rejections[0].find("not planar"), std::string::npos) << x.rejections[0];
@@ -147,10 +147,10 @@ TEST(Segmenter, RejectsWhatIsNoInstanceOfTheTask) {
     io::Demonstration demo = d.demo;
     for (double& j : demo.arms[0].jaw) j = 0.8;
     const SegmentationResult r = TaskAutomaton(task).run(demo);
-    EXPECT_FALSE(r.accepted);
+    EXPECT_FALSE(r.report.ok());
     EXPECT_EQ(r.failed_tasklet, "left_reach");
     EXPECT_EQ(r.failed_track, "left");
-    EXPECT_NE(r.reason.find("closed"), std::string::npos) << r.reason;
+    EXPECT_NE(r.report.reason.find("closed"), std::string::npos) << r.report.reason;
     EXPECT_GT(r.failed_time, 1.0);
     EXPECT_TRUE(r.segments.empty());
   }
@@ -163,23 +163,23 @@ TEST(Segmenter, RejectsWhatIsNoInstanceOfTheTask) {
     longer.relations.push_back(
         {task::RelationType::kPrecedes, longer.find("left_loop"), longer.find("left_extra"), false});
     const SegmentationResult r = TaskAutomaton(longer).run(d.demo);
-    EXPECT_FALSE(r.accepted);
+    EXPECT_FALSE(r.report.ok());
     EXPECT_EQ(r.failed_tasklet, "left_extra");
-    EXPECT_NE(r.reason.find("not found"), std::string::npos) << r.reason;
+    EXPECT_NE(r.report.reason.find("not found"), std::string::npos) << r.report.reason;
   }
   {  // a force tasklet where the recording shows no force
     io::Demonstration demo = d.demo;
     for (Eigen::Vector3d& f : demo.arms[1].force) f.setZero();
     const SegmentationResult r = TaskAutomaton(task).run(demo);
-    EXPECT_FALSE(r.accepted);
+    EXPECT_FALSE(r.report.ok());
     EXPECT_EQ(r.failed_tasklet, "right_press");
-    EXPECT_NE(r.reason.find("no force event"), std::string::npos) << r.reason;
+    EXPECT_NE(r.report.reason.find("no force event"), std::string::npos) << r.report.reason;
   }
   {  // no recording of an arm
     io::Demonstration demo = d.demo;
     demo.arms.pop_back();
     const SegmentationResult r = TaskAutomaton(task).run(demo);
-    EXPECT_FALSE(r.accepted);
+    EXPECT_FALSE(r.report.ok());
     EXPECT_EQ(r.failed_track, "right");
   }
   {  // a relation between arms that the recording contradicts: both presses start together
@@ -187,9 +187,9 @@ TEST(Segmenter, RejectsWhatIsNoInstanceOfTheTask) {
     ordered.relations.push_back(
         {task::RelationType::kPrecedes, ordered.find("right_press"), ordered.find("left_press"), false});
     const SegmentationResult r = TaskAutomaton(ordered).run(d.demo);
-    EXPECT_FALSE(r.accepted);
+    EXPECT_FALSE(r.report.ok());
     EXPECT_EQ(r.failed_tasklet, "left_press");
-    EXPECT_NE(r.reason.find("right_press < left_press"), std::string::npos) << r.reason;
+    EXPECT_NE(r.report.reason.find("right_press < left_press"), std::string::npos) << r.report.reason;
   }
   {  // a gripper fact that is neither open nor closed
     task::Task bad = task;
@@ -212,18 +212,18 @@ TEST(Extraction, Equation7AgainstTheOrthogonalFit) {
     wall.emplace_back(0.01 + g(rng), 0.02 * std::cos(a), 0.015 * std::sin(a));  // the plane x = 0.01
   }
   const PlaneFit o = fitPlaneOrthogonal(tilted), z = fitPlaneVertical(tilted);
-  ASSERT_TRUE(o.ok && z.ok);
+  ASSERT_TRUE(o.report.ok() && z.report.ok());
   EXPECT_LT(o.rms, 0.15e-3);
   EXPECT_LT(z.rms, 0.2e-3);  // vertical distances: 1/cos(tilt) longer
   EXPECT_GT(std::abs(o.plane.normal().dot(n)), 0.9999);
   EXPECT_GT(std::abs(z.plane.normal().dot(n)), 0.9999);
   // A plane parallel to z: eq. (7) cannot represent it.
   const PlaneFit wo = fitPlaneOrthogonal(wall);
-  ASSERT_TRUE(wo.ok);
+  ASSERT_TRUE(wo.report.ok());
   EXPECT_LT(wo.rms, 0.15e-3);
   EXPECT_GT(std::abs(wo.plane.normal().x()), 0.9999);
   const PlaneFit wz = fitPlaneVertical(wall);
-  EXPECT_TRUE(!wz.ok || wz.rms > 3e-3) << "eq. (7) rms " << wz.rms;
+  EXPECT_TRUE(!wz.report.ok() || wz.rms > 3e-3) << "eq. (7) rms " << wz.rms;
   // The threshold rejects: the helix (RMS ≈ 3 mm from its best plane) fails at 1 mm, passes at 10 mm.
   task::Task task = demoTask();
   const int i = task.find("right_loop");
@@ -231,23 +231,23 @@ TEST(Extraction, Equation7AgainstTheOrthogonalFit) {
   task.tasklets[static_cast<std::size_t>(i)].reference.clear();
   const SyntheticDemonstration d = makeSyntheticDemonstration();
   const SegmentationResult r = TaskAutomaton(task).run(d.demo);
-  ASSERT_TRUE(r.accepted);
+  ASSERT_TRUE(r.report.ok());
   ExtractionOptions loose;
   loose.max_plane_rms = 10e-3;
   const ExtractionResult lx = extractPrimitives(d.demo, r, task, loose);
-  EXPECT_TRUE(lx.accepted) << (lx.rejections.empty() ? "" : lx.rejections.front());
+  EXPECT_TRUE(lx.report.ok()) << (lx.rejections.empty() ? "" : lx.rejections.front());
   loose.plane_fit = PlaneFitMethod::kVertical;
   loose.max_plane_rms = 1e-3;
-  EXPECT_FALSE(extractPrimitives(d.demo, r, task, loose).accepted);
+  EXPECT_FALSE(extractPrimitives(d.demo, r, task, loose).report.ok());
 }
 
 TEST(Extraction, ForceMaximumAndLinearEnds) {
   const task::Task task = demoTask();
   const SyntheticDemonstration d = makeSyntheticDemonstration(followOptions(100.0, 0.1e-3, 2));
   const SegmentationResult r = TaskAutomaton(task).run(d.demo);
-  ASSERT_TRUE(r.accepted);
+  ASSERT_TRUE(r.report.ok());
   const ExtractionResult x = extractPrimitives(d.demo, r, task);
-  ASSERT_TRUE(x.accepted);
+  ASSERT_TRUE(x.report.ok());
   for (const Primitive& p : x.primitives) {
     if (p.kind == task::TaskletKind::kForceRestricted) {
       EXPECT_NEAR(p.max_force.z(), -1.5, 0.12) << p.tasklet;  // 1.5 N press + 0.03 N noise
@@ -335,9 +335,9 @@ TEST(Similarity, ThroughTheWholePipeline) {
     const SyntheticOptions o = followOptions(100.0, 0.1e-3, seed);
     const SyntheticDemonstration d = makeSyntheticDemonstration(o);
     const SegmentationResult r = fsm.run(d.demo);
-    ASSERT_TRUE(r.accepted) << r.reason;
+    ASSERT_TRUE(r.report.ok()) << r.report.reason;
     const ExtractionResult x = extractPrimitives(d.demo, r, task);
-    ASSERT_TRUE(x.accepted) << x.rejections.front();
+    ASSERT_TRUE(x.report.ok()) << x.rejections.front();
     const Primitive& p = x.primitives.back();
     ASSERT_EQ(p.tasklet, "right_loop");
     const double s = std::cbrt(p.map.A.determinant());

@@ -34,8 +34,8 @@ StereoRig<double> rig() {
   r.left = endoscopeCamera();
   r.right = endoscopeCamera();
   r.right.cx = 318;
-  r.R_T_L.linear() = Eigen::AngleAxisd(0.06, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  r.R_T_L.translation() << -0.0055, 0.0001, 0.0002;
+  r.T_R_L.linear() = Eigen::AngleAxisd(0.06, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  r.T_R_L.translation() << -0.0055, 0.0001, 0.0002;
   return r;
 }
 
@@ -73,7 +73,7 @@ TEST(Stereo, TriangulationIsExactOnNoiseFreeData) {
   std::uniform_real_distribution<double> u(-0.02, 0.02), z(0.04, 0.15);
   for (int i = 0; i < 5000; ++i) {
     const Eigen::Vector3d P(u(rng), u(rng), z(rng));
-    const Eigen::Vector3d Pr = r.R_T_L * P;
+    const Eigen::Vector3d Pr = r.T_R_L * P;
     const Eigen::Vector2d xl(P.x() / P.z(), P.y() / P.z()), xr(Pr.x() / Pr.z(), Pr.y() / Pr.z());
     Eigen::Vector3d a, b;
     ASSERT_EQ(r.triangulateMidpoint(xl, xr, a), Status::kOk);
@@ -91,7 +91,7 @@ TEST(Stereo, TriangulationIsExactOnNoiseFreeData) {
 
 TEST(Stereo, ParallelRaysAndBehindTheCameraAreRefused) {
   StereoRig<double> r = rig();
-  r.R_T_L.linear().setIdentity();
+  r.T_R_L.linear().setIdentity();
   Eigen::Vector3d P(9, 9, 9);
   EXPECT_EQ(r.triangulateMidpoint(Eigen::Vector2d(0.1, 0), Eigen::Vector2d(0.1, 0), P), Status::kSingular);
   EXPECT_EQ(P, Eigen::Vector3d(9, 9, 9));

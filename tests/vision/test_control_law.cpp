@@ -25,16 +25,16 @@ using core::Isometry3d;
 using core::Twistd;
 
 Isometry3d stereoExtrinsics() {
-  Isometry3d R_T_L = Isometry3d::Identity();
-  R_T_L.linear() = Eigen::AngleAxisd(0.06, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  R_T_L.translation() << -0.0055, 0.0001, 0.0002;
-  return R_T_L;
+  Isometry3d T_R_L = Isometry3d::Identity();
+  T_R_L.linear() = Eigen::AngleAxisd(0.06, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  T_R_L.translation() << -0.0055, 0.0001, 0.0002;
+  return T_R_L;
 }
 
-Eigen::Matrix<double, 4, 6> stereoMatrix(const Eigen::Vector3d& P, const Isometry3d& R_T_L) {
+Eigen::Matrix<double, 4, 6> stereoMatrix(const Eigen::Vector3d& P, const Isometry3d& T_R_L) {
   core::Matrix6d V;
-  EXPECT_EQ(core::twistTransform(R_T_L, V), Status::kOk);
-  const Eigen::Vector3d Pr = R_T_L * P;
+  EXPECT_EQ(core::twistTransform(T_R_L, V), Status::kOk);
+  const Eigen::Vector3d Pr = T_R_L * P;
   Eigen::Matrix<double, 4, 6> L;
   EXPECT_EQ(stereoInteraction(Eigen::Vector2d(P.x() / P.z(), P.y() / P.z()), P.z(),
                               Eigen::Vector2d(Pr.x() / Pr.z(), Pr.y() / Pr.z()), Pr.z(), V, L),
@@ -91,7 +91,7 @@ TEST(ControlLaw, PseudoInverseSatisfiesMoorePenrose) {
 }
 
 TEST(ControlLaw, StructuredStereoLawEqualsTheRank3Law) {
-  const Isometry3d R_T_L = stereoExtrinsics();
+  const Isometry3d T_R_L = stereoExtrinsics();
   std::mt19937_64 rng(fulcrum::test::kSeed + 921);
   std::uniform_real_distribution<double> u(-0.02, 0.02), z(0.05, 0.15), e(-0.02, 0.02);
   for (int i = 0; i < 1000; ++i) {
@@ -100,8 +100,8 @@ TEST(ControlLaw, StructuredStereoLawEqualsTheRank3Law) {
     LawOptions<double> opt;
     opt.rank = 3;
     Twistd a, b;
-    ASSERT_EQ(ibvsVelocity(stereoMatrix(P, R_T_L), err, opt, a), Status::kOk);
-    ASSERT_EQ(stereoPointVelocity(P, err, R_T_L, opt.gain, b), Status::kOk);
+    ASSERT_EQ(ibvsVelocity(stereoMatrix(P, T_R_L), err, opt, a), Status::kOk);
+    ASSERT_EQ(stereoPointVelocity(P, err, T_R_L, opt.gain, b), Status::kOk);
     EXPECT_LE((a - b).norm(), 1e-9 * (1 + a.norm())) << i;
   }
 }
@@ -109,7 +109,7 @@ TEST(ControlLaw, StructuredStereoLawEqualsTheRank3Law) {
 // Pixel noise of 0.5 px (f = 800 px): the rank-3 law stays near the noise-free command; inverting
 // the noise-made 4th singular value (ViSP's default threshold 1e-6) does not.
 TEST(ControlLaw, RankAwareLawIsRobustToPixelNoise) {
-  const Isometry3d R_T_L = stereoExtrinsics();
+  const Isometry3d T_R_L = stereoExtrinsics();
   std::mt19937_64 rng(fulcrum::test::kSeed + 922);
   std::normal_distribution<double> noise(0.0, 0.5 / 800.0);
   std::uniform_real_distribution<double> u(-0.015, 0.015), z(0.06, 0.12);
@@ -119,10 +119,10 @@ TEST(ControlLaw, RankAwareLawIsRobustToPixelNoise) {
     // ~1.5 cm away: with a 5.5 mm baseline at 6–12 cm, depth changes of a few mm are a pixel of
     // disparity, comparable to the noise, so nearer targets are noise-dominated in depth anyway.
     const Eigen::Vector3d target = P + Eigen::Vector3d(0.008, -0.006, 0.01);
-    const Eigen::Vector3d Pr = R_T_L * P, Tr = R_T_L * target;
+    const Eigen::Vector3d Pr = T_R_L * P, Tr = T_R_L * target;
     Eigen::Vector4d s(P.x() / P.z(), P.y() / P.z(), Pr.x() / Pr.z(), Pr.y() / Pr.z());
     const Eigen::Vector4d sd(target.x() / target.z(), target.y() / target.z(), Tr.x() / Tr.z(), Tr.y() / Tr.z());
-    const Eigen::Matrix<double, 4, 6> L = stereoMatrix(P, R_T_L);
+    const Eigen::Matrix<double, 4, 6> L = stereoMatrix(P, T_R_L);
     LawOptions<double> opt;
     Twistd clean, noisy3, noisy4;
     ASSERT_EQ(ibvsVelocity(L, Eigen::Vector4d(s - sd), opt, clean), Status::kOk);
@@ -131,7 +131,7 @@ TEST(ControlLaw, RankAwareLawIsRobustToPixelNoise) {
     // The measured features also enter the matrix (x, y and the depths from the kinematics).
     Eigen::Matrix<double, 4, 6> Ln;
     core::Matrix6d V;
-    ASSERT_EQ(core::twistTransform(R_T_L, V), Status::kOk);
+    ASSERT_EQ(core::twistTransform(T_R_L, V), Status::kOk);
     ASSERT_EQ(stereoInteraction(Eigen::Vector2d(sn(0), sn(1)), P.z(), Eigen::Vector2d(sn(2), sn(3)), Pr.z(), V, Ln),
               Status::kOk);
     ASSERT_EQ(ibvsVelocity(Ln, Eigen::Vector4d(sn - sd), opt, noisy3), Status::kOk);
@@ -244,12 +244,12 @@ TEST(ControlLaw, BadInputGivesStatusAndZeroVelocity) {
 }
 
 TEST(ControlLaw, NoAllocation) {
-  const Isometry3d R_T_L = stereoExtrinsics();
-  const Eigen::Matrix<double, 4, 6> L = stereoMatrix(Eigen::Vector3d(0.01, 0.0, 0.08), R_T_L);
+  const Isometry3d T_R_L = stereoExtrinsics();
+  const Eigen::Matrix<double, 4, 6> L = stereoMatrix(Eigen::Vector3d(0.01, 0.0, 0.08), T_R_L);
   Twistd xi;
   FULCRUM_EXPECT_NO_ALLOCATION({
     (void)ibvsVelocity(L, Eigen::Vector4d(0.01, 0.0, 0.01, 0.0), LawOptions<double>(), xi);
-    (void)stereoPointVelocity(Eigen::Vector3d(0.01, 0.0, 0.08), Eigen::Vector4d(0.01, 0.0, 0.01, 0.0), R_T_L, 0.5, xi);
+    (void)stereoPointVelocity(Eigen::Vector3d(0.01, 0.0, 0.08), Eigen::Vector4d(0.01, 0.0, 0.01, 0.0), T_R_L, 0.5, xi);
   });
 }
 

@@ -66,24 +66,24 @@ TEST(Interaction, MonoMatchesFiniteDifferences) {
 TEST(Interaction, StereoMatchesFiniteDifferences) {
   std::mt19937_64 rng(fulcrum::test::kSeed + 901);
   std::uniform_real_distribution<double> u(-1, 1), z(0.05, 0.2);
-  Isometry3d R_T_L = Isometry3d::Identity();
-  R_T_L.linear() = Eigen::AngleAxisd(0.08, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  R_T_L.translation() << -0.005, 0.0002, 0.0001;  // a 5 mm stereo endoscope baseline
-  core::Matrix6d R_V_L;
-  ASSERT_EQ(core::twistTransform(R_T_L, R_V_L), Status::kOk);
+  Isometry3d T_R_L = Isometry3d::Identity();
+  T_R_L.linear() = Eigen::AngleAxisd(0.08, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  T_R_L.translation() << -0.005, 0.0002, 0.0001;  // a 5 mm stereo endoscope baseline
+  core::Matrix6d V_R_L;
+  ASSERT_EQ(core::twistTransform(T_R_L, V_R_L), Status::kOk);
   double worst = 0;
   for (std::size_t i = 0; i < fulcrum::test::randomCount(10000); ++i) {
     const Eigen::Vector3d P(0.02 * u(rng), 0.02 * u(rng), z(rng));
-    const Eigen::Vector3d Pr = R_T_L * P;
+    const Eigen::Vector3d Pr = T_R_L * P;
     Eigen::Matrix<double, 4, 6> L;
-    ASSERT_EQ(stereoInteraction(normalized(P), P.z(), normalized(Pr), Pr.z(), R_V_L, L), Status::kOk);
+    ASSERT_EQ(stereoInteraction(normalized(P), P.z(), normalized(Pr), Pr.z(), V_R_L, L), Status::kOk);
     Eigen::Matrix<double, 4, 6> fd;
     const double h = 1e-6;
     for (int j = 0; j < 6; ++j) {
       const Twistd xi = Twistd::Unit(j);  // the rig's twist in the left frame
       const Isometry3d mp = motion(xi, h).inverse(), mm = motion(xi, -h).inverse();
       fd.block<2, 1>(0, j) = (normalized(mp * P) - normalized(mm * P)) / (2 * h);
-      fd.block<2, 1>(2, j) = (normalized(R_T_L * (mp * P)) - normalized(R_T_L * (mm * P))) / (2 * h);
+      fd.block<2, 1>(2, j) = (normalized(T_R_L * (mp * P)) - normalized(T_R_L * (mm * P))) / (2 * h);
     }
     worst = std::max(worst, relativeColumnError(fd, L));
   }

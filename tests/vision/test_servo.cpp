@@ -27,8 +27,8 @@ using Eigen::Vector3d;
 StereoRig<double> rig() {
   StereoRig<double> r;
   r.left.k1 = r.right.k1 = -0.2;
-  r.R_T_L.linear() = Eigen::AngleAxisd(-0.02, Vector3d::UnitY()).toRotationMatrix();
-  r.R_T_L.translation() << -0.0055, 0, 0;
+  r.T_R_L.linear() = Eigen::AngleAxisd(-0.02, Vector3d::UnitY()).toRotationMatrix();
+  r.T_R_L.translation() << -0.0055, 0, 0;
   return r;
 }
 
@@ -41,17 +41,17 @@ TEST(PointMotion, IsTheImageMotionOfTheCameraLaw) {
     const Eigen::Vector4d err(e(rng), e(rng), e(rng), e(rng));
     core::Twistd xi;
     Vector3d v;
-    ASSERT_EQ(stereoPointVelocity(P, err, R.R_T_L, 0.7, xi), Status::kOk);
-    ASSERT_EQ(stereoPointMotion(P, err, R.R_T_L, 0.7, v), Status::kOk);
+    ASSERT_EQ(stereoPointVelocity(P, err, R.T_R_L, 0.7, xi), Status::kOk);
+    ASSERT_EQ(stereoPointMotion(P, err, R.T_R_L, 0.7, v), Status::kOk);
     // A camera twist ξ moves a still point by −v_c − ω × P; the tool's own motion is that.
     const Vector3d image_motion = -xi.head<3>() + P.cross(xi.tail<3>());
     EXPECT_LE((v - image_motion).norm(), 1e-12 * (1 + v.norm()));
   }
   Vector3d v(1, 1, 1);
-  EXPECT_EQ(stereoPointMotion(Vector3d(0, 0, -0.1), Eigen::Vector4d(Eigen::Vector4d::Zero()), R.R_T_L, 1.0, v), Status::kInvalidArgument);
+  EXPECT_EQ(stereoPointMotion(Vector3d(0, 0, -0.1), Eigen::Vector4d(Eigen::Vector4d::Zero()), R.T_R_L, 1.0, v), Status::kInvalidArgument);
   EXPECT_EQ(v, Vector3d::Zero());
   v.setOnes();
-  EXPECT_EQ(stereoPointMotion(Vector3d(0, 0, 0.1), Eigen::Vector4d(NAN, 0, 0, 0), R.R_T_L, 1.0, v),
+  EXPECT_EQ(stereoPointMotion(Vector3d(0, 0, 0.1), Eigen::Vector4d(NAN, 0, 0, 0), R.T_R_L, 1.0, v),
             Status::kNonFiniteInput);
   EXPECT_EQ(v, Vector3d::Zero());
 }
@@ -65,9 +65,9 @@ struct PointWorld {
     ServoMeasurement<double> m;
     m.tool_in_camera = tool + bias;
     m.tool_detected = tool_visible && rig.left.project(tool, m.tool_left) == Status::kOk &&
-                      rig.right.project(Vector3d(rig.R_T_L * tool), m.tool_right) == Status::kOk;
+                      rig.right.project(Vector3d(rig.T_R_L * tool), m.tool_right) == Status::kOk;
     m.target_detected = rig.left.project(target, m.target_left) == Status::kOk &&
-                        rig.right.project(Vector3d(rig.R_T_L * target), m.target_right) == Status::kOk;
+                        rig.right.project(Vector3d(rig.T_R_L * target), m.target_right) == Status::kOk;
     return m;
   }
 };

@@ -25,7 +25,7 @@ struct Summary {
   double worst_fulcrum = 0;
 };
 
-Summary monteCarlo(const ServoScene& scene, const ServoErrors& em, const ServoLoopSettings& ls, int runs, std::uint64_t seed) {
+Summary monteCarlo(const ServoScene& scene, const ServoErrors& em, const ServoLoopOptions& ls, int runs, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   Summary s;
   for (int i = 0; i < runs; ++i) {
@@ -55,7 +55,7 @@ TEST(ServoSimulation, PerfectModelDecaysByOneMinusLambdaT) {
   ServoErrors em;
   em.deflection = em.registration_angle_deg = em.registration_offset = 0;
   em.extrinsic_angle_deg = em.baseline_error = em.focal_error = em.noise_px = 0;
-  ServoLoopSettings ls;
+  ServoLoopOptions ls;
   ls.record = true;
   ls.duration = 3.0;
   ls.servo.switch_distance = 1.0;   // IBVS from the first frame
@@ -89,9 +89,9 @@ TEST(ServoSimulation, MonteCarloSwitchingReachesTheTargetPbvsDoesNot) {
   const ServoScene scene;
   const int runs = std::max(300, static_cast<int>(test::randomCount(300)));
   const ServoErrors em;  // deflection 3 mm, registration 3° / 4 mm, stereo 0.5° / 5 %, focal 2 %, 0.3 px
-  ServoLoopSettings switching;
+  ServoLoopOptions switching;
   const Summary sw = monteCarlo(scene, em, switching, runs, test::kSeed + 701);
-  ServoLoopSettings pbvs_only;
+  ServoLoopOptions pbvs_only;
   pbvs_only.servo.allow_ibvs = false;
   const Summary pb = monteCarlo(scene, em, pbvs_only, runs, test::kSeed + 701);
   const double ibvs95 = percentile(sw.final_error, 0.95), pbvs50 = percentile(pb.final_error, 0.5);
@@ -115,7 +115,7 @@ TEST(ServoSimulation, HalfPixelNoiseAndStressRegistration) {
   const ServoScene scene;
   ServoErrors em;
   em.noise_px = 0.5;
-  const ServoLoopSettings ls;
+  const ServoLoopOptions ls;
   const Summary half = monteCarlo(scene, em, ls, 100, test::kSeed + 702);
   em.noise_px = 0.3;
   em.registration_angle_deg = 30;

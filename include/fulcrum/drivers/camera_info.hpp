@@ -194,7 +194,7 @@ inline void checkRotation(const Eigen::Matrix3d& R, const std::string& where) {
 /// @param right_path the right camera's file
 /// @param extrinsics_path `rotation` and `translation` of left → right (empty: from the rectified
 ///        pair's R and P)
-/// @return the rig (`R_T_L` maps left-camera to right-camera coordinates)
+/// @return the rig (`T_R_L` maps left-camera to right-camera coordinates)
 /// @throws InvalidInput as `loadCameraInfo`, or for a non-rotation, a zero baseline
 [[nodiscard]] inline vision::StereoRig<double> loadStereoCalibration(
     const std::string& left_path, const std::string& right_path, const std::string& extrinsics_path = {}) {
@@ -202,7 +202,7 @@ inline void checkRotation(const Eigen::Matrix3d& R, const std::string& where) {
   vision::StereoRig<double> rig;
   rig.left = left.camera;
   rig.right = right.camera;
-  rig.R_T_L = core::Isometry3<double>::Identity();
+  rig.T_R_L = core::Isometry3<double>::Identity();
   if (!extrinsics_path.empty()) {
     const YAML::Node root = detail::loadYaml(extrinsics_path);
     const Eigen::Matrix3d R = detail::yamlMatrix(root, extrinsics_path, "rotation", 3, 3);
@@ -210,8 +210,8 @@ inline void checkRotation(const Eigen::Matrix3d& R, const std::string& where) {
     detail::checkRotation(R, extrinsics_path + ": rotation");
     if (!(t.norm() > 0))
       throw InvalidInput(extrinsics_path + ": translation", "must not be zero (no baseline)");
-    rig.R_T_L.linear() = R;
-    rig.R_T_L.translation() = t;
+    rig.T_R_L.linear() = R;
+    rig.T_R_L.translation() = t;
     return rig;
   }
   const double fx = right.projection(0, 0);
@@ -220,8 +220,8 @@ inline void checkRotation(const Eigen::Matrix3d& R, const std::string& where) {
   if (!(std::abs(baseline) > 0))
     throw InvalidInput(right_path + ": projection_matrix",
                        "has no baseline (P(0,3) = 0): give an extrinsics file");
-  rig.R_T_L.linear() = right.rectification.transpose() * left.rectification;
-  rig.R_T_L.translation() = -right.rectification.transpose() * Eigen::Vector3d(baseline, 0, 0);
+  rig.T_R_L.linear() = right.rectification.transpose() * left.rectification;
+  rig.T_R_L.translation() = -right.rectification.transpose() * Eigen::Vector3d(baseline, 0, 0);
   return rig;
 }
 

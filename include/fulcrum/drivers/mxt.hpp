@@ -294,7 +294,7 @@ namespace detail {
 
 // FLG1 and FLG2 of joints q whose flange pose T is already known.
 template <class Scalar>
-inline void flagsOf(const kinematics::OpwParameters<Scalar>& p, const kinematics::JointVector<Scalar>& q,
+inline void flagsOf(const kinematics::OpwParams<Scalar>& p, const kinematics::JointVector<Scalar>& q,
                     const core::Isometry3<Scalar>& T, std::uint32_t& flg1, std::uint32_t& flg2) noexcept {
   const std::array<Scalar, 6> th = kinematics::detail::modelAngles(p, q);
   const core::Vector3<Scalar> C = T.translation() - p.c4 * T.linear().col(2);  // wrist centre
@@ -330,7 +330,7 @@ inline void flagsOf(const kinematics::OpwParameters<Scalar>& p, const kinematics
 /// @param[out] flg2 FLG2
 /// @return `kNonFiniteInput` for NaN joints
 template <class Scalar>
-[[nodiscard]] inline Status structuralFlags(const kinematics::OpwParameters<Scalar>& p,
+[[nodiscard]] inline Status structuralFlags(const kinematics::OpwParams<Scalar>& p,
                                             const kinematics::JointVector<Scalar>& q, std::uint32_t& flg1,
                                             std::uint32_t& flg2) noexcept {
   core::Isometry3<Scalar> T;
@@ -345,7 +345,7 @@ template <class Scalar>
 /// @param[out] pose the block; untouched unless `kOk`
 /// @return `kNonFiniteInput` for NaN joints
 template <class Scalar>
-[[nodiscard]] inline Status poseOfJoints(const kinematics::OpwParameters<Scalar>& p,
+[[nodiscard]] inline Status poseOfJoints(const kinematics::OpwParams<Scalar>& p,
                                          const kinematics::JointVector<Scalar>& q, MxtPose& pose) noexcept {
   core::Isometry3<Scalar> T;
   if (const Status s = kinematics::forward(p, q, T); s != Status::kOk) return s;
@@ -371,7 +371,7 @@ template <class Scalar>
 /// @return `kNonFiniteInput`, `kUnreachable` (no branch reaches the pose), `kNoSolutionInLimits`
 ///         (no reaching branch has these flags)
 template <class Scalar>
-[[nodiscard]] inline Status jointsOfPose(const kinematics::OpwParameters<Scalar>& p, const MxtPose& pose,
+[[nodiscard]] inline Status jointsOfPose(const kinematics::OpwParams<Scalar>& p, const MxtPose& pose,
                                          kinematics::JointVector<Scalar>& q) noexcept {
   for (float v : pose.xyz) {
     if (!std::isfinite(v)) return Status::kNonFiniteInput;

@@ -77,9 +77,9 @@ class Arm {
 
   /// @throws InvalidInput naming the item (non-rigid poses, mount not on the flange axis, invalid
   ///         robot, instrument or trocar parameters, reversed limits, NaN or negative options)
-  Arm(const Isometry3<Scalar>& T_world_base, const OpwParameters<Scalar>& robot,
+  Arm(const Isometry3<Scalar>& T_world_base, const OpwParams<Scalar>& robot,
       const JointLimits<Scalar, 6>& limits, const Isometry3<Scalar>& T_flange_mount,
-      const InstrumentParameters<Scalar>& instrument, const Trocar<Scalar>& trocar,
+      const InstrumentParams<Scalar>& instrument, const Trocar<Scalar>& trocar,
       const ArmOptions<Scalar>& options = ArmOptions<Scalar>())
       : T_world_base_(T_world_base),
         T_base_world_(T_world_base.inverse()),
@@ -254,11 +254,11 @@ class Arm {
   /// Base pose on the gantry.
   [[nodiscard]] const Isometry3<Scalar>& baseInWorld() const noexcept { return T_world_base_; }
   /// Robot geometry.
-  [[nodiscard]] const OpwParameters<Scalar>& robot() const noexcept { return robot_; }
+  [[nodiscard]] const OpwParams<Scalar>& robot() const noexcept { return robot_; }
   /// Robot joint limits.
   [[nodiscard]] const JointLimits<Scalar, 6>& limits() const noexcept { return limits_; }
   /// Instrument geometry and limits.
-  [[nodiscard]] const InstrumentParameters<Scalar>& instrument() const noexcept { return instrument_; }
+  [[nodiscard]] const InstrumentParams<Scalar>& instrument() const noexcept { return instrument_; }
   /// The trocar.
   [[nodiscard]] const Trocar<Scalar>& trocar() const noexcept { return trocar_; }
   /// Solve options.
@@ -361,11 +361,11 @@ class Arm {
 
   Isometry3<Scalar> T_world_base_;
   Isometry3<Scalar> T_base_world_;
-  OpwParameters<Scalar> robot_;
+  OpwParams<Scalar> robot_;
   JointLimits<Scalar, 6> limits_;
   Isometry3<Scalar> T_flange_mount_;
   Isometry3<Scalar> T_mount_flange_;
-  InstrumentParameters<Scalar> instrument_;
+  InstrumentParams<Scalar> instrument_;
   Trocar<Scalar> trocar_;
   ArmOptions<Scalar> options_;
 };

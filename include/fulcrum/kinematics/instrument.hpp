@@ -31,7 +31,7 @@ using InstrumentJoints = Eigen::Matrix<Scalar, 4, 1>;
 /// shaft frame's x at the distal end of the shaft, the yaw axis is y after the pitch, the tip (jaw
 /// centre) lies yaw_to_tip beyond the yaw axis along the tip z.
 template <class Scalar>
-struct InstrumentParameters {
+struct InstrumentParams {
   Scalar shaft_length = Scalar(0.45);    ///< mount origin to pitch axis [m]
   Scalar pitch_to_yaw = Scalar(0.0091);  ///< pitch axis to yaw axis [m] (EndoWrist-like: 9.1 mm)
   Scalar yaw_to_tip = Scalar(0.010);     ///< yaw axis to the jaw centre [m]
@@ -39,21 +39,26 @@ struct InstrumentParameters {
   JointLimits<Scalar, 4> limits = JointLimits<Scalar, 4>::fromDegrees({-260, -80, -80, 0}, {260, 80, 80, 60});
 };
 
+/// The earlier name, kept for existing code (one suffix per kind: `Params` for physical parameters,
+/// `Options` for run-time knobs).
+template <class Scalar>
+using InstrumentParameters [[deprecated("renamed InstrumentParams")]] = InstrumentParams<Scalar>;
+
 /// Checks instrument geometry at setup time.
 /// @throws InvalidInput naming the field (non-finite, non-positive length, reversed limits)
 template <class Scalar>
-void validate(const InstrumentParameters<Scalar>& p) {
+void validate(const InstrumentParams<Scalar>& p) {
   if (!(std::isfinite(p.shaft_length) && p.shaft_length > 0)) {
-    throw InvalidInput("InstrumentParameters.shaft_length", "must be finite and positive");
+    throw InvalidInput("InstrumentParams.shaft_length", "must be finite and positive");
   }
   if (!(std::isfinite(p.pitch_to_yaw) && p.pitch_to_yaw >= 0)) {
-    throw InvalidInput("InstrumentParameters.pitch_to_yaw", "must be finite and not negative");
+    throw InvalidInput("InstrumentParams.pitch_to_yaw", "must be finite and not negative");
   }
   if (!(std::isfinite(p.yaw_to_tip) && p.yaw_to_tip >= 0)) {
-    throw InvalidInput("InstrumentParameters.yaw_to_tip", "must be finite and not negative");
+    throw InvalidInput("InstrumentParams.yaw_to_tip", "must be finite and not negative");
   }
   if (!core::allFinite(p.limits.lower, p.limits.upper) || !(p.limits.lower.array() <= p.limits.upper.array()).all()) {
-    throw InvalidInput("InstrumentParameters.limits", "must be finite with lower <= upper");
+    throw InvalidInput("InstrumentParams.limits", "must be finite with lower <= upper");
   }
 }
 
@@ -62,7 +67,7 @@ namespace detail {
 /// `validate` without exceptions, for the loop-rate functions: `kNonFiniteInput` for NaN/Inf in any
 /// field, `kInvalidArgument` for a non-positive shaft, a negative wrist length or reversed limits.
 template <class Scalar>
-[[nodiscard]] inline Status checkInstrument(const InstrumentParameters<Scalar>& p) noexcept {
+[[nodiscard]] inline Status checkInstrument(const InstrumentParams<Scalar>& p) noexcept {
   if (!core::allFinite(p.shaft_length, p.pitch_to_yaw, p.yaw_to_tip)) return Status::kNonFiniteInput;
   if (const Status s = checkLimits(p.limits); s != Status::kOk) return s;
   return p.shaft_length > 0 && p.pitch_to_yaw >= 0 && p.yaw_to_tip >= 0 ? Status::kOk : Status::kInvalidArgument;
@@ -88,7 +93,7 @@ struct InstrumentFrames {
 /// @return `kOk`; `kNonFiniteInput` (joints or parameters), `kInvalidArgument` (parameters
 ///         `validate` refuses)
 template <class Scalar>
-[[nodiscard]] inline Status forward(const InstrumentParameters<Scalar>& p, const InstrumentJoints<Scalar>& q,
+[[nodiscard]] inline Status forward(const InstrumentParams<Scalar>& p, const InstrumentJoints<Scalar>& q,
                                     InstrumentFrames<Scalar>& frames) noexcept {
   using std::cos;
   using std::sin;
@@ -125,7 +130,7 @@ template <class Scalar>
 ///         parameters), `kInvalidArgument` (parameters `validate` refuses, negative tolerance),
 ///         `kNotNormalized`
 template <class Scalar>
-[[nodiscard]] inline Status inverse(const InstrumentParameters<Scalar>& p, const Isometry3<Scalar>& T_mount_tip, Scalar jaw,
+[[nodiscard]] inline Status inverse(const InstrumentParams<Scalar>& p, const Isometry3<Scalar>& T_mount_tip, Scalar jaw,
                                     InstrumentJoints<Scalar>& q, Scalar position_tolerance = Scalar(1e-9)) noexcept {
   using std::atan2;
   if (const Status s = detail::checkInstrument(p); s != Status::kOk) return s;
@@ -209,7 +214,7 @@ class Coupling {
   Matrix4 C_inv_;
 };
 
-using InstrumentParametersd = InstrumentParameters<double>;  ///< `double` instrument geometry.
+using InstrumentParametersd = InstrumentParams<double>;  ///< `double` instrument geometry.
 using Couplingd = Coupling<double>;                          ///< `double` coupling.
 
 }  // namespace fulcrum::kinematics

@@ -39,7 +39,7 @@ using JointVector = Eigen::Matrix<Scalar, 6, 1>;
 /// c3; J4, J5, J6 intersect at the wrist centre; the flange is c4 beyond it along the last z axis.
 /// A controller angle q maps to the model angle θ = sign·q − offset.
 template <class Scalar>
-struct OpwParameters {
+struct OpwParams {
   Scalar a1 = 0;  ///< shoulder offset along x [m]
   Scalar a2 = 0;  ///< elbow offset (perpendicular to the forearm) [m]
   Scalar b = 0;   ///< lateral shoulder offset along y [m]
@@ -52,8 +52,8 @@ struct OpwParameters {
 
   /// The same parameters in another scalar type.
   template <class Other>
-  [[nodiscard]] OpwParameters<Other> cast() const {
-    OpwParameters<Other> p;
+  [[nodiscard]] OpwParams<Other> cast() const {
+    OpwParams<Other> p;
     p.a1 = static_cast<Other>(a1);
     p.a2 = static_cast<Other>(a2);
     p.b = static_cast<Other>(b);
@@ -69,21 +69,26 @@ struct OpwParameters {
   }
 };
 
+/// The earlier name, kept for existing code (one suffix per kind: `Params` for physical parameters,
+/// `Options` for run-time knobs).
+template <class Scalar>
+using OpwParameters [[deprecated("renamed OpwParams")]] = OpwParams<Scalar>;
+
 /// Checks a parameter set at setup time.
 /// @throws InvalidInput naming the parameter (non-finite value, c2 or c3 not positive, c4 negative,
 ///         a sign other than ±1)
 template <class Scalar>
-void validate(const OpwParameters<Scalar>& p) {
+void validate(const OpwParams<Scalar>& p) {
   const Scalar values[] = {p.a1, p.a2, p.b, p.c1, p.c2, p.c3, p.c4};
   const char* names[] = {"a1", "a2", "b", "c1", "c2", "c3", "c4"};
   for (int i = 0; i < 7; ++i) {
-    if (!std::isfinite(values[i])) throw InvalidInput(std::string("OpwParameters.") + names[i], "not finite");
+    if (!std::isfinite(values[i])) throw InvalidInput(std::string("OpwParams.") + names[i], "not finite");
   }
-  if (!(p.c2 > 0)) throw InvalidInput("OpwParameters.c2", "the upper arm length must be positive");
-  if (!(p.c3 > 0) && !(std::abs(p.a2) > 0)) throw InvalidInput("OpwParameters.c3", "the forearm has zero length");
-  if (p.c4 < 0) throw InvalidInput("OpwParameters.c4", "must not be negative");
+  if (!(p.c2 > 0)) throw InvalidInput("OpwParams.c2", "the upper arm length must be positive");
+  if (!(p.c3 > 0) && !(std::abs(p.a2) > 0)) throw InvalidInput("OpwParams.c3", "the forearm has zero length");
+  if (p.c4 < 0) throw InvalidInput("OpwParams.c4", "must not be negative");
   for (int i = 0; i < 6; ++i) {
-    const std::string item = "OpwParameters joint " + std::to_string(i + 1);
+    const std::string item = "OpwParams joint " + std::to_string(i + 1);
     if (!(std::abs(p.offsets[i]) <= Scalar(2 * std::numbers::pi))) throw InvalidInput(item, "offset must be finite, |offset| <= 2 pi");
     if (p.signs[i] != Scalar(1) && p.signs[i] != Scalar(-1)) throw InvalidInput(item, "sign must be +1 or -1");
   }
@@ -148,7 +153,7 @@ namespace detail {
 /// `validate` without exceptions, for the loop-rate functions: `kNonFiniteInput` for a NaN/Inf
 /// length, offset or sign, `kInvalidArgument` for any other parameter `validate` refuses.
 template <class Scalar>
-[[nodiscard]] inline Status checkParameters(const OpwParameters<Scalar>& p) noexcept {
+[[nodiscard]] inline Status checkParameters(const OpwParams<Scalar>& p) noexcept {
   // 0·v is 0 for finite v and NaN for NaN or ±Inf: one sum tells all 19 (no branch per field).
   Scalar zero = Scalar(0) * p.a1 + Scalar(0) * p.a2 + Scalar(0) * p.b + Scalar(0) * p.c1 + Scalar(0) * p.c2 +
                 Scalar(0) * p.c3 + Scalar(0) * p.c4;
@@ -242,7 +247,7 @@ inline Matrix3<Scalar> rotation0c(Scalar s1, Scalar c1, Scalar s23, Scalar c23) 
 
 /// Model angles θ from controller angles q.
 template <class Scalar>
-inline std::array<Scalar, 6> modelAngles(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q) noexcept {
+inline std::array<Scalar, 6> modelAngles(const OpwParams<Scalar>& p, const JointVector<Scalar>& q) noexcept {
   std::array<Scalar, 6> t;
   for (int i = 0; i < 6; ++i) t[i] = p.signs[i] * q(i) - p.offsets[i];
   return t;
@@ -262,7 +267,7 @@ struct OpwState {
 };
 
 template <class Scalar>
-inline void opwState(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q, OpwState<Scalar>& st) noexcept {
+inline void opwState(const OpwParams<Scalar>& p, const JointVector<Scalar>& q, OpwState<Scalar>& st) noexcept {
   using std::cos;
   using std::sin;
   const std::array<Scalar, 6> t = modelAngles(p, q);
@@ -298,7 +303,7 @@ inline void opwState(const OpwParameters<Scalar>& p, const JointVector<Scalar>& 
 ///         `validate` refuses
 /// @see [Brandstoetter14] eq. (2)–(5)
 template <class Scalar>
-[[nodiscard]] inline Status forward(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q,
+[[nodiscard]] inline Status forward(const OpwParams<Scalar>& p, const JointVector<Scalar>& q,
                                     Isometry3<Scalar>& T_base_flange) noexcept {
   if (const Status ps = detail::checkParameters(p); ps != Status::kOk) return ps;
   if (!core::allFinite(q)) return Status::kNonFiniteInput;
@@ -316,7 +321,7 @@ template <class Scalar>
 /// @param q joint angles [rad]
 /// @param[out] points the five points [m]; untouched unless `kOk`
 template <class Scalar>
-[[nodiscard]] inline Status skeleton(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q,
+[[nodiscard]] inline Status skeleton(const OpwParams<Scalar>& p, const JointVector<Scalar>& q,
                                      std::array<Vector3<Scalar>, 5>& points) noexcept {
   if (const Status ps = detail::checkParameters(p); ps != Status::kOk) return ps;
   if (!core::allFinite(q)) return Status::kNonFiniteInput;
@@ -357,7 +362,7 @@ template <class Scalar>
 ///         `kInvalidArgument`, `kNotNormalized` (rotation part not orthonormal)
 /// @see [Brandstoetter14]
 template <class Scalar>
-[[nodiscard]] inline Status inverse(const OpwParameters<Scalar>& p, const Isometry3<Scalar>& T_base_flange,
+[[nodiscard]] inline Status inverse(const OpwParams<Scalar>& p, const Isometry3<Scalar>& T_base_flange,
                                     const JointVector<Scalar>& q_seed, OpwSolutions<Scalar>& out) noexcept {
   using std::abs;
   using std::sqrt;
@@ -533,7 +538,7 @@ template <class Scalar>
 
 /// `inverse` with a zero seed for the free joints at singularities.
 template <class Scalar>
-[[nodiscard]] inline Status inverse(const OpwParameters<Scalar>& p, const Isometry3<Scalar>& T_base_flange,
+[[nodiscard]] inline Status inverse(const OpwParams<Scalar>& p, const Isometry3<Scalar>& T_base_flange,
                                     OpwSolutions<Scalar>& out) noexcept {
   return inverse(p, T_base_flange, JointVector<Scalar>::Zero().eval(), out);
 }
@@ -546,7 +551,7 @@ template <class Scalar>
 /// @param[out] J_base_flange 6×6; untouched unless `kOk`
 /// @param[out] T_base_flange the flange pose (may be nullptr)
 template <class Scalar>
-[[nodiscard]] inline Status jacobian(const OpwParameters<Scalar>& p, const JointVector<Scalar>& q,
+[[nodiscard]] inline Status jacobian(const OpwParams<Scalar>& p, const JointVector<Scalar>& q,
                                      Eigen::Matrix<Scalar, 6, 6>& J_base_flange,
                                      Isometry3<Scalar>* T_base_flange = nullptr) noexcept {
   if (const Status ps = detail::checkParameters(p); ps != Status::kOk) return ps;

@@ -25,8 +25,8 @@ namespace fulcrum::kinematics {
 /// flange 85 mm). Checked against the standard DH table of the RV-6SL in the tests (same FK to 1e-12).
 /// Not validated on a physical arm here.
 template <class Scalar>
-[[nodiscard]] OpwParameters<Scalar> makeRv6sl() {
-  OpwParameters<Scalar> p;
+[[nodiscard]] OpwParams<Scalar> makeRv6sl() {
+  OpwParams<Scalar> p;
   p.a1 = Scalar(0.085);
   p.a2 = Scalar(-0.100);
   p.b = Scalar(0);
@@ -49,8 +49,8 @@ template <class Scalar>
 /// flange, with a 280 mm upper arm and a 315 mm forearm (Mitsubishi's RV-6S series arm lengths).
 /// Not validated against a controller; the limits are taken equal to the RV-6SL's.
 template <class Scalar>
-[[nodiscard]] OpwParameters<Scalar> makeRv6s() {
-  OpwParameters<Scalar> p = makeRv6sl<Scalar>();
+[[nodiscard]] OpwParams<Scalar> makeRv6s() {
+  OpwParams<Scalar> p = makeRv6sl<Scalar>();
   p.c2 = Scalar(0.280);
   p.c3 = Scalar(0.315);
   return p;
@@ -58,8 +58,8 @@ template <class Scalar>
 
 /// ABB IRB 2400/10 (public OPW parameters, as in opw_kinematics' examples; offset −90° on J3).
 template <class Scalar>
-[[nodiscard]] OpwParameters<Scalar> makeIrb2400() {
-  OpwParameters<Scalar> p;
+[[nodiscard]] OpwParams<Scalar> makeIrb2400() {
+  OpwParams<Scalar> p;
   p.a1 = Scalar(0.100);
   p.a2 = Scalar(-0.135);
   p.c1 = Scalar(0.615);
@@ -72,8 +72,8 @@ template <class Scalar>
 
 /// KUKA KR 6 R700 sixx (public OPW parameters; sign corrections on J1, J4, J6, offset −90° on J2).
 template <class Scalar>
-[[nodiscard]] OpwParameters<Scalar> makeKr6R700() {
-  OpwParameters<Scalar> p;
+[[nodiscard]] OpwParams<Scalar> makeKr6R700() {
+  OpwParams<Scalar> p;
   p.a1 = Scalar(0.025);
   p.a2 = Scalar(-0.035);
   p.c1 = Scalar(0.400);
@@ -90,8 +90,8 @@ template <class Scalar>
 /// Stäubli TX40 (public OPW parameters; lateral offset b = 0.035 m; offset −90° on J3 as published,
 /// unverified by its author).
 template <class Scalar>
-[[nodiscard]] OpwParameters<Scalar> makeTx40() {
-  OpwParameters<Scalar> p;
+[[nodiscard]] OpwParams<Scalar> makeTx40() {
+  OpwParams<Scalar> p;
   p.b = Scalar(0.035);
   p.c1 = Scalar(0.320);
   p.c2 = Scalar(0.225);
@@ -104,8 +104,8 @@ template <class Scalar>
 /// Fanuc R-2000iB/200R (public OPW parameters; offset −90° on J3 as published, unverified by its
 /// author). A large arm: exercises metre-scale round trips.
 template <class Scalar>
-[[nodiscard]] OpwParameters<Scalar> makeR2000ib() {
-  OpwParameters<Scalar> p;
+[[nodiscard]] OpwParams<Scalar> makeR2000ib() {
+  OpwParams<Scalar> p;
   p.a1 = Scalar(0.720);
   p.a2 = Scalar(-0.225);
   p.c1 = Scalar(0.600);
@@ -150,7 +150,7 @@ template <class Scalar>
 /// instead of a name, docs/kinematics.md).
 struct RobotModel {
   std::string name;                      ///< "rv6sl", …; a calibrated arm keeps its family's name or its own
-  OpwParameters<double> geometry{};      ///< the OPW parameters [m, rad]
+  OpwParams<double> geometry{};      ///< the OPW parameters [m, rad]
   JointLimits<double, 6> limits = makeGenericLimits<double>();  ///< joint limits [rad]
   JointVector<double> rated_speed = JointVector<double>::Zero();  ///< rated joint speeds, all > 0 [rad/s]
   /// The controller's home posture [rad] (MELFA: J3 = J5 = 90°, the others 0, structural flags 7);
@@ -168,7 +168,7 @@ struct RobotModel {
   }
 };
 
-/// Checks a robot model at setup time: the geometry (`validate(OpwParameters)`), ordered finite limits,
+/// Checks a robot model at setup time: the geometry (`validate(OpwParams)`), ordered finite limits,
 /// finite positive rated speeds, a finite home inside the limits.
 /// @throws InvalidInput naming the field ("RobotModel 'rv6sl' rated_speed J3")
 inline void validate(const RobotModel& m) {

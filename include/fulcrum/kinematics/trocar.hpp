@@ -99,7 +99,7 @@ struct RcmSolution {
 ///         fulcrum); `kNonFiniteInput` (pose, trocar or instrument); `kInvalidArgument` (trocar or
 ///         instrument parameters `validate` refuses); `kNotNormalized`
 template <class Scalar>
-[[nodiscard]] inline Status solveRcm(const Trocar<Scalar>& trocar, const InstrumentParameters<Scalar>& instrument,
+[[nodiscard]] inline Status solveRcm(const Trocar<Scalar>& trocar, const InstrumentParams<Scalar>& instrument,
                                      const Isometry3<Scalar>& T_world_tip, RcmSolution<Scalar>& out) noexcept {
   using std::abs;
   using std::cos;

@@ -36,7 +36,7 @@ struct SimulatedMxtOptions {
   kinematics::JointLimits<double, 6> limits = kinematics::makeRv6slLimits<double>();  ///< [rad]
   drivers::Joints6 max_speed = kinematics::makeRv6slRatedSpeed<double>();  ///< the servo's speed limits [rad/s]
   double fault_after = 0.5;  ///< silence that faults it [s] (before: TCount counts, the arm holds)
-  kinematics::OpwParameters<double> arm = kinematics::makeRv6sl<double>();  ///< for pose mode
+  kinematics::OpwParams<double> arm = kinematics::makeRv6sl<double>();  ///< for pose mode
 
   /// The twin of an arm: its geometry, limits, rated speeds and home (power-on joints).
   /// @param robot the arm's model (`ArmConfig::robot`)

@@ -39,7 +39,7 @@ struct ServoErrors {
 };
 
 /// Loop settings.
-struct ServoLoopSettings {
+struct ServoLoopOptions {
   double frame_rate = 30.0;                  ///< camera frames per second
   double duration = 8.0;                     ///< simulated time per run [s]
   double control_rate = 1000.0;              ///< robot interpolation rate [Hz]
@@ -74,12 +74,14 @@ struct ServoRun {
   double worst_fulcrum = 0;               ///< largest fulcrum error over the run [m]
   kinematics::ArmJoints<double> q_final;  ///< the instrument's joints at the end
   Vector3d deflection{0, 0, 0};           ///< the run's true tip offset in the tip frame [m]
-  std::vector<ServoFrame> frames;        ///< per-frame traces when `ServoLoopSettings::record`
+  std::vector<ServoFrame> frames;        ///< per-frame traces when `ServoLoopOptions::record`
 };
 
 /// The scene: arms, the true stereo endoscope, the endoscope's joint state, the work volume.
 class ServoScene {
  public:
+  /// The paper's default gantry: the endoscope arm 6 cm down its port axis, the "left" arm's instrument.
+  /// @throws InvalidInput if the endoscope pose is unreachable
   ServoScene()
       : config_(kinematics::SystemConfig::paperDefault()),
         endoscope_(config_.makeArm(config_.endoscopeIndex())),
@@ -95,10 +97,10 @@ class ServoScene {
     T_tip_camera_.translation() << -0.5 * kBaseline, 0, 0;
     truth_.left.k1 = truth_.right.k1 = -0.25;
     truth_.left.k2 = truth_.right.k2 = 0.08;
-    truth_.R_T_L = Isometry3d::Identity();
-    truth_.R_T_L.linear() =
+    truth_.T_R_L = Isometry3d::Identity();
+    truth_.T_R_L.linear() =
         Eigen::AngleAxisd(-0.02, Vector3d::UnitY()).toRotationMatrix();  // slight vergence
-    truth_.R_T_L.translation() << -kBaseline, 0, 0;
+    truth_.T_R_L.translation() << -kBaseline, 0, 0;
     Isometry3d T_world_tip;
     (void)endoscope_.forward(q_endoscope_, T_world_tip);
     T_world_camera_ = T_world_tip * T_tip_camera_;
@@ -106,14 +108,21 @@ class ServoScene {
 
   static constexpr double kBaseline = 0.0055;  ///< stereo baseline [m]
 
+  /// The gantry (`SystemConfig::paperDefault()`).
   const kinematics::SystemConfig& config() const { return config_; }
+  /// The arm holding the stereo endoscope.
   const kinematics::Arm<double>& endoscope() const { return endoscope_; }
+  /// The arm driving the instrument ("left").
   const kinematics::Arm<double>& instrument() const { return instrument_; }
   /// The instrument arm's home joints (the seed a run starts from).
   const kinematics::ArmJoints<double>& instrumentHome() const { return config_.arm("left").home; }
+  /// The endoscope arm's (fixed) joints.
   const kinematics::ArmJoints<double>& endoscopeJoints() const { return q_endoscope_; }
+  /// T_tip_camera: the left camera in the endoscope tip frame.
   const Isometry3d& tipToCamera() const { return T_tip_camera_; }
+  /// T_world_camera: the left camera in the world.
   const Isometry3d& cameraInWorld() const { return T_world_camera_; }
+  /// The true stereo rig (the servo's model carries the errors).
   const vision::StereoRig<double>& trueRig() const { return truth_; }
   /// Replaces the true stereo rig (e.g. by one loaded from calibration files); the servo's model is
   /// derived from it per run.
@@ -142,7 +151,7 @@ class ServoScene {
   vision::StereoRig<double> truth_;
 };
 
-/// A small rigid randomPerturbation: rotation `angle` about a random axis, translation `offset` in a random
+/// A small rigid perturbation: rotation `angle` about a random axis, translation `offset` in a random
 /// direction.
 template <class Rng>
 Isometry3d randomPerturbation(Rng& rng, double angle, double offset) {
@@ -156,6 +165,7 @@ Isometry3d randomPerturbation(Rng& rng, double angle, double offset) {
 
 /// The robot of an ideal simulation: it is where it was commanded.
 struct IdealServoRobot {
+  /// Leaves the commanded joints as they are. @return `kOk`
   Status operator()(kinematics::ArmJoints<double>& /*q*/) const { return Status::kOk; }
 };
 
@@ -165,7 +175,7 @@ struct IdealServoRobot {
 /// in the loop, e.g. MXT to a controller); a non-`kOk` status ends the run with that failure.
 template <class Rng, class Robot = IdealServoRobot>
 ServoRun runServo(const ServoScene& scene, const Vector3d& start, const Vector3d& target, const ServoErrors& em,
-                   const ServoLoopSettings& ls, Rng& rng, Robot robot = {}) {
+                   const ServoLoopOptions& ls, Rng& rng, Robot robot = {}) {
   using vision::ServoMode;
   ServoRun out;
   constexpr double kDeg = std::numbers::pi / 180.0;
@@ -183,9 +193,9 @@ ServoRun runServo(const ServoScene& scene, const Vector3d& start, const Vector3d
   truth.left.k1 = truth.right.k1 = em.k1;
   truth.left.k2 = truth.right.k2 = em.k2;
   const Isometry3d dx = randomPerturbation(rng, em.extrinsic_angle_deg * kDeg, 0.0);
-  model.R_T_L.linear() = dx.linear() * truth.R_T_L.linear();
-  model.R_T_L.translation() =
-      truth.R_T_L.translation() * (1 + (sgn(rng) > 0 ? em.baseline_error : -em.baseline_error));
+  model.T_R_L.linear() = dx.linear() * truth.T_R_L.linear();
+  model.T_R_L.translation() =
+      truth.T_R_L.translation() * (1 + (sgn(rng) > 0 ? em.baseline_error : -em.baseline_error));
   const Isometry3d T_tip_camera_model =
       scene.tipToCamera() * randomPerturbation(rng, em.registration_angle_deg * kDeg, em.registration_offset);
   vision::EyeToHandChain<double> chain(scene.endoscope(), T_tip_camera_model, scene.instrument());
@@ -212,7 +222,7 @@ ServoRun runServo(const ServoScene& scene, const Vector3d& start, const Vector3d
   auto observe = [&](const Vector3d& p_world, Vector2d& pl, Vector2d& pr) {
     const Vector3d pc = T_camera_world * p_world;
     const Status sl = truth.left.project(pc, pl);
-    const Status sr = truth.right.project(Vector3d(truth.R_T_L * pc), pr);
+    const Status sr = truth.right.project(Vector3d(truth.T_R_L * pc), pr);
     return sl == Status::kOk && sr == Status::kOk;
   };
 
@@ -311,7 +321,7 @@ bool drawServoTask(const ServoScene& scene, Rng& rng, Vector3d& start, Vector3d&
     Vector2d px;
     const Vector3d tcam = scene.cameraInWorld().inverse() * target;
     if (scene.trueRig().left.project(tcam, px) != Status::kOk) continue;
-    if (scene.trueRig().right.project(Vector3d(scene.trueRig().R_T_L * tcam), px) != Status::kOk) continue;
+    if (scene.trueRig().right.project(Vector3d(scene.trueRig().T_R_L * tcam), px) != Status::kOk) continue;
     return true;
   }
   return false;

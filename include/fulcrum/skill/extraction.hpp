@@ -21,6 +21,7 @@
 #include <Eigen/SVD>
 
 #include "fulcrum/core/invalid_input.hpp"
+#include "fulcrum/core/report.hpp"
 #include "fulcrum/io/demonstration.hpp"
 #include "fulcrum/skill/segmenter.hpp"
 #include "fulcrum/skill/smoothing.hpp"
@@ -39,8 +40,7 @@ enum class PlaneFitMethod : std::uint8_t {
 struct PlaneFit {
   trajectory::Plane<double> plane;  ///< origin, in-plane axes
   double rms = 0.0;                 ///< root mean square distance of the points from it [m]
-  bool ok = false;                  ///< false: the fit is undefined (reason in `why`)
-  std::string why;                  ///< why not
+  core::Report report;              ///< `kOk`; else the fit is undefined (`kInvalidArgument`: too few points, `kRankDeficient`: degenerate)
 };
 
 /// The total-least-squares plane of a point set (`trajectory::fitPlane`) and its RMS distance.
@@ -48,20 +48,20 @@ struct PlaneFit {
 [[nodiscard]] inline PlaneFit fitPlaneOrthogonal(const std::vector<Eigen::Vector3d>& points) {
   PlaneFit f;
   if (points.size() < 3) {
-    f.why = "needs at least 3 points";
+    f.report = core::Report::failure(Status::kInvalidArgument, "needs at least 3 points");
     return f;
   }
   try {
     f.plane = trajectory::fitPlane(points);
   } catch (const InvalidInput& e) {
-    f.why = e.what();
+    f.report = core::Report::failure(Status::kRankDeficient, e.what());
     return f;
   }
   const Eigen::Vector3d n = f.plane.normal();
   double s = 0.0;
   for (const Eigen::Vector3d& p : points) s += std::pow(n.dot(p - f.plane.origin), 2);
   f.rms = std::sqrt(s / static_cast<double>(points.size()));
-  f.ok = true;
+  f.report = core::Report::success();
   return f;
 }
 
@@ -71,7 +71,7 @@ struct PlaneFit {
   PlaneFit f;
   const auto n = static_cast<Eigen::Index>(points.size());
   if (n < 3) {
-    f.why = "needs at least 3 points";
+    f.report = core::Report::failure(Status::kInvalidArgument, "needs at least 3 points");
     return f;
   }
   Eigen::MatrixX3d M(n, 3);
@@ -83,7 +83,7 @@ struct PlaneFit {
   }
   const Eigen::ColPivHouseholderQR<Eigen::MatrixX3d> qr(M);
   if (qr.rank() < 3) {
-    f.why = "eq. (7) cannot represent a plane parallel to z (the points' xy projection is a line)";
+    f.report = core::Report::failure(Status::kRankDeficient, "eq. (7) cannot represent a plane parallel to z (the points' xy projection is a line)");
     return f;
   }
   const Eigen::Vector3d abc = qr.solve(z);
@@ -95,7 +95,7 @@ struct PlaneFit {
   const Eigen::Vector3d normal = Eigen::Vector3d(abc(0), abc(1), -1.0).normalized();
   f.plane.x = normal.unitOrthogonal();
   f.plane.y = normal.cross(f.plane.x);
-  f.ok = true;
+  f.report = core::Report::success();
   return f;
 }
 
@@ -193,7 +193,7 @@ struct Primitive {
 
 /// What extraction produced.
 struct ExtractionResult {
-  bool accepted = false;                ///< every segment was reduced
+  core::Report report;                  ///< `kOk`: every segment was reduced; else the first rejection
   std::vector<Primitive> primitives;    ///< per segment, in the segmentation's order
   std::vector<std::string> rejections;  ///< per rejected segment: tasklet and reason
   std::vector<SmoothedPath> paths;      ///< per task track: the smoothed path
@@ -228,9 +228,9 @@ inline Eigen::Isometry3d poseAt(const SmoothedPath& path, const io::ArmTrack& ar
 [[nodiscard]] inline ExtractionResult extractPrimitives(const io::Demonstration& demo,
                                                         const SegmentationResult& seg, const task::Task& task,
                                                         const ExtractionOptions& options = {}) {
-  if (!seg.accepted) throw InvalidInput("extractPrimitives", "the segmentation was rejected: " + seg.reason);
+  if (!seg.report.ok()) throw InvalidInput("extractPrimitives", "the segmentation was rejected: " + seg.report.reason);
   ExtractionResult res;
-  res.accepted = true;
+  res.report = core::Report::success();
   // One smoothed path per arm, its breakpoints at the arm's events.
   std::vector<std::string> tracks;
   for (const Segment& s : seg.segments)
@@ -252,8 +252,8 @@ inline Eigen::Isometry3d poseAt(const SmoothedPath& path, const io::ArmTrack& ar
     return static_cast<std::size_t>(std::find(tracks.begin(), tracks.end(), t) - tracks.begin());
   };
   const auto reject = [&](const Segment& s, const std::string& why) {
-    res.accepted = false;
     res.rejections.push_back("tasklet '" + s.tasklet + "' (arm " + s.track + "): " + why);
+    if (res.report.ok()) res.report = core::Report::failure(Status::kInvalidArgument, res.rejections.back());
   };
   res.primitives.resize(seg.segments.size());
   // Non-synchronized first; the synchronized ones need their reference's segment.
@@ -287,8 +287,8 @@ inline Eigen::Isometry3d poseAt(const SmoothedPath& path, const io::ArmTrack& ar
           std::vector<Eigen::Vector3d> pts = detail::resample(path, s.start_time, s.end_time, count + 1);
           const PlaneFit fit = options.plane_fit == PlaneFitMethod::kOrthogonal ? fitPlaneOrthogonal(pts)
                                                                                 : fitPlaneVertical(pts);
-          if (!fit.ok) {
-            reject(s, "no plane: " + fit.why);
+          if (!fit.report.ok()) {
+            reject(s, "no plane: " + fit.report.reason);
             break;
           }
           // The plane through the start that also contains the end: tilt the normal about the

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "fulcrum/core/invalid_input.hpp"
+#include "fulcrum/core/report.hpp"
 #include "fulcrum/io/demonstration.hpp"
 #include "fulcrum/skill/extraction.hpp"
 #include "fulcrum/skill/gestures.hpp"
@@ -88,7 +89,7 @@ struct GestureTask {
   GestureTask g;
   g.task.name = name;
   SegmentationResult& seg = g.segmentation;
-  seg.accepted = true;
+  seg.report = core::Report::success();
   for (const io::ArmTrack& a : demo.arms) {
     seg.tracks.push_back(a.name);
     seg.events.emplace_back();
@@ -160,7 +161,7 @@ struct GestureTask {
   LearnResult r;
   r.segmentation = std::move(g.segmentation);
   r.extraction = extractPrimitives(demo, r.segmentation, g.task);
-  if (!r.extraction.accepted) {
+  if (!r.extraction.report.ok()) {
     // Planar segments without a plane (a wiggle, not a loop) fall back to linear ones, once.
     bool changed = false;
     for (const std::string& why : r.extraction.rejections) {

@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fulcrum/core/invalid_input.hpp"
+#include "fulcrum/core/report.hpp"
 #include "fulcrum/io/demonstration.hpp"
 #include "fulcrum/io/json.hpp"
 #include "fulcrum/skill/extraction.hpp"
@@ -73,8 +74,7 @@ struct KnowledgeBase {
 
 /// Result of `learn`.
 struct LearnResult {
-  bool ok = false;                  ///< the demonstration was accepted and every primitive extracted
-  std::string reason;               ///< why not
+  core::Report report;              ///< `kOk`: the demonstration was accepted and every primitive extracted; else why not
   SegmentationResult segmentation;  ///< the automaton's output
   ExtractionResult extraction;      ///< the extraction's output (world coordinates)
   KnowledgeBase knowledge;          ///< when ok
@@ -90,8 +90,8 @@ struct LearnResult {
 /// @param general the executors' settings stored with the result
 inline void storeKnowledge(LearnResult& r, const task::Task& task, const std::string& anchor,
                            const Eigen::Isometry3d& anchor_pose, const GeneralKnowledge& general) {
-  if (!r.extraction.accepted) {
-    r.reason = "extraction rejected " + r.extraction.rejections.front();
+  if (!r.extraction.report.ok()) {
+    r.report = core::Report::failure(r.extraction.report.status, "extraction rejected " + r.extraction.rejections.front());
     return;
   }
   r.knowledge.general = general;
@@ -100,7 +100,7 @@ inline void storeKnowledge(LearnResult& r, const task::Task& task, const std::st
   const Eigen::Isometry3d to_anchor = anchor_pose.inverse();
   for (const Primitive& p : r.extraction.primitives)
     r.knowledge.primitives.push_back(p.transformed(to_anchor));
-  r.ok = true;
+  r.report = core::Report::success();
 }
 
 /// Learns a task from a demonstration: segmentation by the task's automaton, extraction per kind,
@@ -124,8 +124,8 @@ inline void storeKnowledge(LearnResult& r, const task::Task& task, const std::st
     throw InvalidInput("anchor '" + anchor + "'", "is not an object of the environment");
   LearnResult r;
   r.segmentation = TaskAutomaton(task).run(demo, segmenter);
-  if (!r.segmentation.accepted) {
-    r.reason = "demonstration rejected: " + r.segmentation.reason;
+  if (!r.segmentation.report.ok()) {
+    r.report = core::Report::failure(r.segmentation.report.status, "demonstration rejected: " + r.segmentation.report.reason);
     return r;
   }
   r.extraction = extractPrimitives(demo, r.segmentation, task, extraction);

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "fulcrum/core/invalid_input.hpp"
+#include "fulcrum/core/report.hpp"
 #include "fulcrum/io/demonstration.hpp"
 #include "fulcrum/skill/events.hpp"
 #include "fulcrum/task/planner.hpp"
@@ -52,8 +53,7 @@ struct Segment {
 
 /// The automaton's verdict.
 struct SegmentationResult {
-  bool accepted = false;                   ///< the demonstration is an instance of the task
-  std::string reason;                      ///< why not (empty when accepted)
+  core::Report report;                     ///< `kOk`: the demonstration is an instance of the task; else why not
   std::string failed_tasklet;              ///< the tasklet that failed (empty when none)
   std::string failed_track;                ///< its arm
   double failed_time = 0.0;                ///< where [s]
@@ -116,7 +116,7 @@ class TaskAutomaton {
   [[nodiscard]] SegmentationResult run(const io::Demonstration& demo,
                                        const SegmenterOptions& options = {}) const {
     SegmentationResult res;
-    res.accepted = true;
+    res.report = core::Report::success();
     res.failed_time = std::numeric_limits<double>::infinity();
     res.tracks = tracks_;
     for (std::size_t k = 0; k < tracks_.size(); ++k) {
@@ -130,9 +130,9 @@ class TaskAutomaton {
       res.events.push_back(detectEvents(*arm, options.events));
       runTrack(k, *arm, res.events.back(), options, res);
     }
-    if (res.accepted) checkRelations(res, options.relation_slack);
-    if (!res.accepted) res.segments.clear();
-    if (res.accepted) res.failed_time = 0.0;
+    if (res.report.ok()) checkRelations(res, options.relation_slack);
+    if (!res.report.ok()) res.segments.clear();
+    if (res.report.ok()) res.failed_time = 0.0;
     return res;
   }
 
@@ -181,12 +181,11 @@ class TaskAutomaton {
 
   static void fail(SegmentationResult& res, const std::string& tasklet, const std::string& track, double t,
                    const std::string& why) {
-    if (!res.accepted && res.failed_time <= t) return;  // keep the earliest failure
-    res.accepted = false;
+    if (!res.report.ok() && res.failed_time <= t) return;  // keep the earliest failure
     res.failed_tasklet = tasklet;
     res.failed_track = track;
     res.failed_time = t;
-    res.reason = why;
+    res.report = core::Report::failure(Status::kInvalidArgument, why);
   }
 
   static std::string at(double t) {

@@ -167,17 +167,17 @@ namespace detail {
 /// that best explains the image error e (a 3×3 LDLᵀ solve of the normal equations).
 template <class Scalar>
 [[nodiscard]] inline Status stereoPointPinv(const Eigen::Matrix<Scalar, 3, 1>& P_left, const Eigen::Matrix<Scalar, 4, 1>& e,
-                                            const core::Isometry3<Scalar>& R_T_L,
+                                            const core::Isometry3<Scalar>& T_R_L,
                                             Eigen::Matrix<Scalar, 3, 1>& pdot) noexcept {
-  if (!core::allFinite(P_left, e) || !core::allFinite(R_T_L)) return Status::kNonFiniteInput;
-  const Eigen::Matrix<Scalar, 3, 1> P_right = R_T_L * P_left;
+  if (!core::allFinite(P_left, e) || !core::allFinite(T_R_L)) return Status::kNonFiniteInput;
+  const Eigen::Matrix<Scalar, 3, 1> P_right = T_R_L * P_left;
   if (!(P_left.z() > Scalar(0)) || !(P_right.z() > Scalar(0))) return Status::kInvalidArgument;
   Eigen::Matrix<Scalar, 4, 3> J;
   const Scalar izl = Scalar(1) / P_left.z(), izr = Scalar(1) / P_right.z();
   J.template topRows<2>() << izl, Scalar(0), -P_left.x() * izl * izl, Scalar(0), izl, -P_left.y() * izl * izl;
   Eigen::Matrix<Scalar, 2, 3> Jr;
   Jr << izr, Scalar(0), -P_right.x() * izr * izr, Scalar(0), izr, -P_right.y() * izr * izr;
-  J.template bottomRows<2>().noalias() = Jr * R_T_L.linear();
+  J.template bottomRows<2>().noalias() = Jr * T_R_L.linear();
   const Eigen::Matrix<Scalar, 3, 3> JtJ = J.transpose() * J;
   const Eigen::LDLT<Eigen::Matrix<Scalar, 3, 3>> ldlt(JtJ);
   if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > Scalar(1e-12) * ldlt.vectorD().maxCoeff())) {
@@ -196,7 +196,7 @@ template <class Scalar>
 /// rank 3, whatever the pixel noise.
 /// @param P_left the point in the left-camera frame [m] (triangulated, or from the kinematic chain)
 /// @param e 4-vector error (x_L − x_L*, y_L − y_L*, x_R − x_R*, y_R − y_R*), normalised coordinates
-/// @param R_T_L left-camera to right-camera transform
+/// @param T_R_L left-camera to right-camera transform
 /// @param gain λ [1/s]
 /// @param[out] xi_left twist of the rig in the left-camera frame; zero on failure
 /// @return `kInvalidArgument` if the point is not in front of both cameras, `kNonFiniteInput`,
@@ -204,12 +204,12 @@ template <class Scalar>
 template <class Scalar>
 [[nodiscard]] inline Status stereoPointVelocity(const Eigen::Matrix<Scalar, 3, 1>& P_left,
                                                 const Eigen::Matrix<Scalar, 4, 1>& e,
-                                                const core::Isometry3<Scalar>& R_T_L, Scalar gain,
+                                                const core::Isometry3<Scalar>& T_R_L, Scalar gain,
                                                 core::Twist<Scalar>& xi_left) noexcept {
   xi_left.setZero();
   if (!core::allFinite(gain)) return Status::kNonFiniteInput;
   Eigen::Matrix<Scalar, 3, 1> pdot;
-  const Status s = detail::stereoPointPinv(P_left, e, R_T_L, pdot);  // J⁺·e: the point velocity
+  const Status s = detail::stereoPointPinv(P_left, e, T_R_L, pdot);  // J⁺·e: the point velocity
   if (s != Status::kOk) return s;
   // M⁺·ṗ with M = [−I, [P]×]: w = (I + PPᵀ)ṗ/(1 + ‖P‖²), then Mᵀw = (−w, −P × w).
   const Eigen::Matrix<Scalar, 3, 1> w = (pdot + P_left * P_left.dot(pdot)) / (Scalar(1) + P_left.squaredNorm());
@@ -224,19 +224,19 @@ template <class Scalar>
 /// eye-in-hand law with the sign flipped, without the detour through a 6-D twist.
 /// @param P_left the tool tip in the left-camera frame [m] (from the kinematic chain or triangulated)
 /// @param e 4-vector error tool − target (x_L, y_L, x_R, y_R), normalised coordinates
-/// @param R_T_L left-camera to right-camera transform
+/// @param T_R_L left-camera to right-camera transform
 /// @param gain λ [1/s]
 /// @param[out] v_left commanded tip velocity in the left-camera frame [m/s]; zero on failure
 /// @return as `stereoPointVelocity`
 /// @see [Paper] §3.2 eq. (17), (18)
 template <class Scalar>
 [[nodiscard]] inline Status stereoPointMotion(const Eigen::Matrix<Scalar, 3, 1>& P_left, const Eigen::Matrix<Scalar, 4, 1>& e,
-                                              const core::Isometry3<Scalar>& R_T_L, Scalar gain,
+                                              const core::Isometry3<Scalar>& T_R_L, Scalar gain,
                                               Eigen::Matrix<Scalar, 3, 1>& v_left) noexcept {
   v_left.setZero();
   if (!core::allFinite(gain)) return Status::kNonFiniteInput;
   Eigen::Matrix<Scalar, 3, 1> pdot;
-  const Status s = detail::stereoPointPinv(P_left, e, R_T_L, pdot);
+  const Status s = detail::stereoPointPinv(P_left, e, T_R_L, pdot);
   if (s != Status::kOk) return s;
   v_left = -gain * pdot;
   return Status::kOk;

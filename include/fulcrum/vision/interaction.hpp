@@ -37,31 +37,31 @@ template <class Scalar>
 }
 
 /// The stacked stereo interaction matrix of one point seen by both cameras (eq. 18):
-/// [ẋ_L; ẋ_R] = [L_L; L_R·R_V_L]·ξ_L, with R_V_L the twist transform of R_T_L (left-camera
+/// [ẋ_L; ẋ_R] = [L_L; L_R·V_R_L]·ξ_L, with V_R_L the twist transform of T_R_L (left-camera
 /// coordinates to right-camera coordinates) and ξ_L the twist of the rig in the left-camera frame.
 /// Rank 3 for a single point (the image motion depends only on the point's 3D velocity).
 /// @param xl, xr normalised coordinates in the left and right image
 /// @param Zl, Zr depths in the left and right camera [m]
-/// @param R_V_L 6×6 twist transform (core::twistTransform of R_T_L)
+/// @param V_R_L 6×6 twist transform (core::twistTransform of T_R_L)
 /// @param[out] L 4×6; untouched unless `kOk`
 /// @see [Paper] §3.2 eq. (18)
 template <class Scalar>
 [[nodiscard]] inline Status stereoInteraction(const Eigen::Matrix<Scalar, 2, 1>& xl, Scalar Zl,
                                               const Eigen::Matrix<Scalar, 2, 1>& xr, Scalar Zr,
-                                              const core::Matrix6<Scalar>& R_V_L,
+                                              const core::Matrix6<Scalar>& V_R_L,
                                               Eigen::Matrix<Scalar, 4, 6>& L) noexcept {
   PointInteraction<Scalar> Ll, Lr;
   Status s = pointInteraction(xl.x(), xl.y(), Zl, Ll);
   if (s != Status::kOk) return s;
   s = pointInteraction(xr.x(), xr.y(), Zr, Lr);
   if (s != Status::kOk) return s;
-  if (!core::allFinite(R_V_L)) return Status::kNonFiniteInput;
+  if (!core::allFinite(V_R_L)) return Status::kNonFiniteInput;
   // eq. (18); the 2×6·6×6 product as plain loops, which GCC unrolls whatever the TU's inlining budget.
   for (int c = 0; c < 6; ++c) {
     Scalar r0 = Scalar(0), r1 = Scalar(0);
     for (int k = 0; k < 6; ++k) {
-      r0 += Lr(0, k) * R_V_L(k, c);
-      r1 += Lr(1, k) * R_V_L(k, c);
+      r0 += Lr(0, k) * V_R_L(k, c);
+      r1 += Lr(1, k) * V_R_L(k, c);
     }
     L(0, c) = Ll(0, c), L(1, c) = Ll(1, c), L(2, c) = r0, L(3, c) = r1;
   }

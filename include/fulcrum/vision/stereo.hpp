@@ -15,13 +15,13 @@
 
 namespace fulcrum::vision {
 
-/// A calibrated stereo endoscope: left and right cameras and R_T_L, which maps left-camera
+/// A calibrated stereo endoscope: left and right cameras and T_R_L, which maps left-camera
 /// coordinates to right-camera coordinates.
 template <class Scalar>
 struct StereoRig {
   PinholeCamera<Scalar> left;   ///< left camera
   PinholeCamera<Scalar> right;  ///< right camera
-  core::Isometry3<Scalar> R_T_L = core::Isometry3<Scalar>::Identity();  ///< left → right coordinates
+  core::Isometry3<Scalar> T_R_L = core::Isometry3<Scalar>::Identity();  ///< left → right coordinates
 
   /// The point closest to both viewing rays (the midpoint of their common perpendicular), in the
   /// left-camera frame.
@@ -31,9 +31,9 @@ struct StereoRig {
   [[nodiscard]] Status triangulateMidpoint(const Vector2<Scalar>& xl, const Vector2<Scalar>& xr,
                                            Vector3<Scalar>& P_left) const noexcept {
     if (!core::allFinite(xl, xr)) return Status::kNonFiniteInput;
-    const core::Isometry3<Scalar> L_T_R = R_T_L.inverse();
+    const core::Isometry3<Scalar> T_L_R = T_R_L.inverse();
     const Vector3<Scalar> o1 = Vector3<Scalar>::Zero(), d1(xl.x(), xl.y(), Scalar(1));
-    const Vector3<Scalar> o2 = L_T_R.translation(), d2 = L_T_R.linear() * Vector3<Scalar>(xr.x(), xr.y(), Scalar(1));
+    const Vector3<Scalar> o2 = T_L_R.translation(), d2 = T_L_R.linear() * Vector3<Scalar>(xr.x(), xr.y(), Scalar(1));
     // Minimise ‖o1 + a d1 − (o2 + b d2)‖ over a, b.
     const Vector3<Scalar> w = o1 - o2;
     const Scalar A = d1.dot(d1), B = d1.dot(d2), C = d2.dot(d2), D = d1.dot(w), E = d2.dot(w);
@@ -53,7 +53,7 @@ struct StereoRig {
     if (!core::allFinite(xl, xr)) return Status::kNonFiniteInput;
     Eigen::Matrix<Scalar, 3, 4> P1 = Eigen::Matrix<Scalar, 3, 4>::Zero(), P2;
     P1.template leftCols<3>().setIdentity();
-    P2 << R_T_L.linear(), R_T_L.translation();
+    P2 << T_R_L.linear(), T_R_L.translation();
     Eigen::Matrix<Scalar, 4, 4> A;
     A.row(0) = xl.x() * P1.row(2) - P1.row(0);
     A.row(1) = xl.y() * P1.row(2) - P1.row(1);
@@ -74,7 +74,7 @@ struct StereoRig {
     Vector2<Scalar> ul, ur;
     Status s = left.project(P_left, ul);
     if (s != Status::kOk && s != Status::kOutOfRange) return s;
-    s = right.project(Vector3<Scalar>(R_T_L * P_left), ur);
+    s = right.project(Vector3<Scalar>(T_R_L * P_left), ur);
     if (s != Status::kOk && s != Status::kOutOfRange) return s;
     rms = std::sqrt(Scalar(0.5) * ((ul - pixel_l).squaredNorm() + (ur - pixel_r).squaredNorm()));
     return Status::kOk;

@@ -153,7 +153,7 @@ class SwitchingServo {
         Vector3<Scalar> Pt;
         if (rig_.triangulateMidpoint(xl, xr, Pt) == Status::kOk) P = Pt;
       }
-      if (stereoPointMotion(P, e, rig_.R_T_L, options_.ibvs_gain, v) == Status::kOk) {
+      if (stereoPointMotion(P, e, rig_.T_R_L, options_.ibvs_gain, v) == Status::kOk) {
         next = ServoMode::kIbvs;
         why = ServoReason::kSeenAndNear;
         state_.image_error = e.norm();
