@@ -93,7 +93,7 @@ inline nlohmann::json array6(const kinematics::JointVector<double>& v) { return 
 /// A robot as the file writes it: its name when it is the registry's model of that name, else every number.
 inline nlohmann::json robotJson(const kinematics::RobotModel& m) {
   if (kinematics::isKnownRobot(m.name) && kinematics::robotModel(m.name).sameNumbers(m)) return m.name;
-  const kinematics::OpwParameters<double>& g = m.geometry;
+  const kinematics::OpwParams<double>& g = m.geometry;
   nlohmann::json offsets = nlohmann::json::array(), signs = nlohmann::json::array();
   for (std::size_t i = 0; i < 6; ++i) {
     offsets.push_back(g.offsets[i]);
