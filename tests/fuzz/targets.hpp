@@ -22,6 +22,7 @@
 #include "fulcrum/fem/gmsh.hpp"
 #include "fulcrum/io/demonstration.hpp"
 #include "fulcrum/io/json.hpp"
+#include "fulcrum/io/system_config_file.hpp"
 #include "fulcrum/kinematics/system_config.hpp"
 #include "fulcrum/net/teleop_link.hpp"
 #include "fulcrum/skill/boundary_scorer.hpp"
