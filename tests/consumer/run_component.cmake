@@ -3,14 +3,7 @@
 # Configures tests/consumer/component against the installed PREFIX asking for COMPONENT only (or, with
 # -DSUBDIRECTORY=ON, with fulcrum's source tree added by add_subdirectory), with every package in HIDDEN
 # disabled for find_package, then builds and runs it.
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    string(REPLACE ";" " " cmd "${ARGN}")
-    message(FATAL_ERROR "component consumer failed (${rc}): ${cmd}\n${out}\n${err}")
-  endif()
-  message(STATUS "${out}")
-endfunction()
+include("${CMAKE_CURRENT_LIST_DIR}/consumer_common.cmake")
 
 file(REMOVE_RECURSE "${WORK_DIR}")
 string(REPLACE "," ";" HIDDEN "${HIDDEN}")
@@ -18,11 +11,6 @@ set(hide "")
 foreach(p IN LISTS HIDDEN)
   list(APPEND hide "-DCMAKE_DISABLE_FIND_PACKAGE_${p}=TRUE")
 endforeach()
-set(launcher "")
-find_program(CCACHE ccache)
-if(CCACHE)
-  set(launcher "-DCMAKE_CXX_COMPILER_LAUNCHER=${CCACHE}")
-endif()
 if(SUBDIRECTORY)
   set(where "-DFULCRUM_SOURCE_DIR=${SOURCE_DIR}")
 else()

@@ -2,22 +2,10 @@
 # installed: stages `cmake --install` of BUILD_DIR into WORK_DIR/prefix and builds the consumer
 #            against it with find_package (plus a pkg-config compile when pkg-config exists);
 # subdirectory: builds the consumer with add_subdirectory(SOURCE_DIR).
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    string(REPLACE ";" " " cmd "${ARGN}")
-    message(FATAL_ERROR "consumer check failed (${rc}): ${cmd}\n${out}\n${err}")
-  endif()
-  message(STATUS "${out}")
-endfunction()
+include("${CMAKE_CURRENT_LIST_DIR}/consumer_common.cmake")
 
 file(REMOVE_RECURSE "${WORK_DIR}")
 set(consumer_src "${SOURCE_DIR}/tests/consumer")
-set(launcher "")
-find_program(CCACHE ccache)
-if(CCACHE)
-  set(launcher "-DCMAKE_CXX_COMPILER_LAUNCHER=${CCACHE}")
-endif()
 
 if(MODE STREQUAL "installed")
   run("${CMAKE_COMMAND}" --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
