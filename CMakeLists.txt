@@ -9,6 +9,17 @@ option(FULCRUM_BUILD_TESTS "Build fulcrum's tests" ${PROJECT_IS_TOP_LEVEL})
 option(FULCRUM_BUILD_BENCHMARKS "Build fulcrum's benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(FULCRUM_BUILD_EXAMPLES "Build fulcrum's examples" ${PROJECT_IS_TOP_LEVEL})
 option(FULCRUM_INSTALL "Generate fulcrum's install and export rules" ${PROJECT_IS_TOP_LEVEL})
+# The Python package (python/, pybind11 and NumPy against Debian's /usr/bin/python3): ON when fulcrum is
+# the top-level project and pybind11 is found.
+# (The probe looks for the header only: loading pybind11's package would search for a Python itself.)
+set(FULCRUM_PYTHON_DEFAULT OFF)
+if(PROJECT_IS_TOP_LEVEL)
+  find_path(FULCRUM_PYBIND11_INCLUDE pybind11/pybind11.h)
+  if(FULCRUM_PYBIND11_INCLUDE)
+    set(FULCRUM_PYTHON_DEFAULT ON)
+  endif()
+endif()
+option(FULCRUM_BUILD_PYTHON "Build the Python package fulcrum (needs pybind11 and NumPy)" ${FULCRUM_PYTHON_DEFAULT})
 option(FULCRUM_WARNINGS_AS_ERRORS "Treat warnings in fulcrum's own tests, examples and benchmarks as errors" OFF)
 
 include(GNUInstallDirs)
@@ -170,6 +181,15 @@ if(FULCRUM_BUILD_BENCHMARKS)
 endif()
 if(FULCRUM_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(FULCRUM_BUILD_PYTHON)
+  # Debian's Python (its NumPy, pytest and matplotlib), not whatever python3 comes first on PATH.
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 CONFIG REQUIRED)  # uses the Python found above
+  add_subdirectory(python)
 endif()
 
 # ---------------------------------------------------------------------------------------------------

@@ -32,7 +32,7 @@ launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE= -DCMAKE_CXX_FLAGS="-O1 -g" \
   -DFULCRUM_BUILD_FUZZERS=ON -DFULCRUM_BUILD_BENCHMARKS=OFF -DFULCRUM_BUILD_EXAMPLES=OFF \
-  -DFULCRUM_SKIP_CONSUMER_TESTS=ON -DFULCRUM_WARNINGS_AS_ERRORS="${CI:+ON}" "${launcher[@]}" >/dev/null
+  -DFULCRUM_SKIP_CONSUMER_TESTS=ON -DFULCRUM_BUILD_PYTHON=OFF -DFULCRUM_WARNINGS_AS_ERRORS="${CI:+ON}" "${launcher[@]}" >/dev/null
 # Every public header compiles alone under clang (with the project's warnings), and the fuzzer.
 cmake --build build-fuzz -j2 --target fulcrum_header_check fulcrum_fuzz
 

@@ -15,6 +15,7 @@ FULCRUM_PACKAGES=(
   python3-getfem python3-scipy gmsh  # oracle: GetFEM (finite elements, XFEM), gmsh (unstructured meshes)
   doxygen libjs-mathjax              # API docs (the docs.doxygen test)
   python3-matplotlib                 # figures (scripts/plot_*.py run with /usr/bin/python3)
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python package (python/) and its tests
 )
 
 fulcrum_missing_packages() {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -177,7 +178,8 @@ inline kinematics::SystemConfig parseSystemConfig(const std::string& text, const
     if (const Json* axis = JsonDocument::find(tr, "axis")) {
       const Eigen::Vector3d v = detail::system_file::vector3(doc, *axis, tp + ".axis");
       if (!(std::abs(v.norm() - 1.0) <= 1e-9)) doc.fail(*axis, tp + ".axis", "must be a unit vector");
-      arm.port_axis = v.normalized();
+      // Unit to rounding: taken as written, so that a written file reads back bit for bit.
+      arm.port_axis = std::abs(v.norm() - 1.0) <= 4 * std::numeric_limits<double>::epsilon() ? v : v.normalized();
     } else {
       try {
         arm.port_axis = kinematics::nominalPortAxis(arm.T_world_base, arm.trocar.p_world_fulcrum);

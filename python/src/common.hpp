@@ -1,0 +1,101 @@
+// Shared by the binding translation units: array conversion that names the argument, and the
+// exceptions a failed status or bad input raises in Python.
+#pragma once
+
+#include <array>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Geometry>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include "fulcrum/core/invalid_input.hpp"
+#include "fulcrum/core/status.hpp"
+
+namespace fulcrum::python {
+
+namespace py = pybind11;
+
+/// A C++ status that is not kOk, on its way to Python's `fulcrum.StatusError`.
+class StatusFailure : public std::runtime_error {
+ public:
+  StatusFailure(Status status, const std::string& where)
+      : std::runtime_error(where + ": " + core::toString(status)), status_(status) {}
+  [[nodiscard]] Status status() const noexcept { return status_; }
+
+ private:
+  Status status_;
+};
+
+/// Raises `fulcrum.StatusError` unless `s` is kOk.
+inline void check(Status s, const char* where) {
+  if (s != Status::kOk) throw StatusFailure(s, where);
+}
+
+/// A float64 C-contiguous view of `obj` (converted if needed).
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+/// `obj` as an array of exactly `shape`, or ValueError naming `name` and both shapes.
+inline Array shaped(const py::handle& obj, const char* name, std::initializer_list<py::ssize_t> shape) {
+  Array a = Array::ensure(obj);
+  if (!a) throw py::value_error(std::string(name) + ": expected an array of numbers");
+  bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
+  std::string want = "(", got = "(";
+  py::ssize_t i = 0;
+  for (py::ssize_t s : shape) {
+    want += (i ? ", " : "") + std::to_string(s);
+    if (ok && a.shape(i) != s) ok = false;
+    ++i;
+  }
+  for (py::ssize_t k = 0; k < a.ndim(); ++k) got += (k ? ", " : "") + std::to_string(a.shape(k));
+  if (!ok) throw py::value_error(std::string(name) + ": expected shape " + want + (shape.size() == 1 ? ",)" : ")") +
+                                 ", got " + got + (a.ndim() == 1 ? ",)" : ")"));
+  return a;
+}
+
+/// An N-vector from a 1-D array of length N.
+template <int N>
+Eigen::Matrix<double, N, 1> vec(const py::handle& obj, const char* name) {
+  const Array a = shaped(obj, name, {N});
+  Eigen::Matrix<double, N, 1> v;
+  for (int i = 0; i < N; ++i) v(i) = a.at(i);
+  return v;
+}
+
+/// A pose from a 4×4 homogeneous matrix (the last row is not checked here; the C++ checks rigidity).
+inline Eigen::Isometry3d pose(const py::handle& obj, const char* name) {
+  const Array a = shaped(obj, name, {4, 4});
+  Eigen::Isometry3d T;
+  T.matrix() = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(a.data());
+  return T;
+}
+
+/// A 4×4 array of a pose.
+inline py::array_t<double> array(const Eigen::Isometry3d& T) {
+  py::array_t<double> a({4, 4});
+  Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(a.mutable_data()) = T.matrix();
+  return a;
+}
+
+/// A 1-D array of a vector.
+template <class Derived>
+py::array_t<double> array(const Eigen::MatrixBase<Derived>& v) {
+  py::array_t<double> a(v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.mutable_at(i) = v(i);
+  return a;
+}
+
+/// A 2-D array of a matrix.
+template <class Derived>
+py::array_t<double> array2(const Eigen::MatrixBase<Derived>& M) {
+  py::array_t<double> a({static_cast<py::ssize_t>(M.rows()), static_cast<py::ssize_t>(M.cols())});
+  for (Eigen::Index i = 0; i < M.rows(); ++i)
+    for (Eigen::Index j = 0; j < M.cols(); ++j) a.mutable_at(i, j) = M(i, j);
+  return a;
+}
+
+void bindKinematics(py::module_& m);
+void bindIo(py::module_& m);
+
+}  // namespace fulcrum::python

@@ -1,0 +1,66 @@
+// The Python module fulcrum._fulcrum: statuses and exceptions here, the modules' bindings in their
+// own translation units (bind_*.cpp).
+#include <pybind11/pybind11.h>
+
+#include "common.hpp"
+#include "fulcrum/core/version.hpp"
+
+namespace py = pybind11;
+using fulcrum::Status;
+
+PYBIND11_MODULE(_fulcrum, m) {
+  m.doc() = "fulcrum: generic algorithms for robot-assisted minimally invasive surgery (C++20, Eigen)";
+  m.attr("__version__") = fulcrum::versionString();
+
+  py::enum_<Status>(m, "Status", "A loop-rate function's outcome (fulcrum::Status); OK is success.")
+      .value("OK", Status::kOk)
+      .value("NON_FINITE_INPUT", Status::kNonFiniteInput)
+      .value("INVALID_ARGUMENT", Status::kInvalidArgument)
+      .value("OUT_OF_RANGE", Status::kOutOfRange)
+      .value("NOT_NORMALIZED", Status::kNotNormalized)
+      .value("UNREACHABLE", Status::kUnreachable)
+      .value("NO_SOLUTION_IN_LIMITS", Status::kNoSolutionInLimits)
+      .value("SINGULAR", Status::kSingular)
+      .value("TOO_CLOSE_TO_FULCRUM", Status::kTooCloseToFulcrum)
+      .value("STEP_TOO_LARGE", Status::kStepTooLarge)
+      .value("NOT_CONVERGED", Status::kNotConverged)
+      .value("RANK_DEFICIENT", Status::kRankDeficient)
+      .value("STALE", Status::kStale)
+      .value("LINK_LOST", Status::kLinkLost)
+      .value("MALFORMED", Status::kMalformed)
+      .value("AUTHENTICATION_FAILED", Status::kAuthenticationFailed)
+      .value("REPLAYED", Status::kReplayed)
+      .value("NOT_READY", Status::kNotReady)
+      .value("CAPACITY_EXCEEDED", Status::kCapacityExceeded)
+      .value("THRESHOLD_REACHED", Status::kThresholdReached);
+  m.def("status_text", [](Status s) { return fulcrum::core::toString(s); }, py::arg("status"),
+        "The C++ library's words for a status (\"unreachable\", ...).");
+
+  // fulcrum.StatusError(RuntimeError): a call whose C++ status is not OK; `.status` is the Status.
+  // fulcrum.InvalidInput(ValueError): setup code refused its input; `.item` names the offending item.
+  static py::handle status_error = PyErr_NewExceptionWithDoc(
+      "fulcrum.StatusError", "A fulcrum call returned a status other than OK (its .status).", PyExc_RuntimeError,
+      nullptr);
+  static py::handle invalid_input = PyErr_NewExceptionWithDoc(
+      "fulcrum.InvalidInput", "fulcrum refused its input; .item names the offending item.", PyExc_ValueError, nullptr);
+  m.attr("StatusError") = status_error;
+  m.attr("InvalidInput") = invalid_input;
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const fulcrum::python::StatusFailure& e) {
+      py::object inst = py::reinterpret_borrow<py::object>(status_error)(py::str(e.what()));
+      inst.attr("status") = py::cast(e.status());
+      PyErr_SetObject(status_error.ptr(), inst.ptr());
+    } catch (const fulcrum::InvalidInput& e) {
+      py::object inst = py::reinterpret_borrow<py::object>(invalid_input)(py::str(e.what()));
+      inst.attr("item") = py::str(e.item());
+      PyErr_SetObject(invalid_input.ptr(), inst.ptr());
+    }
+  });
+
+  py::module_ kin = m.def_submodule("kinematics", "OPW arms, robot models, the trocar, arms, the four-arm gantry.");
+  fulcrum::python::bindKinematics(kin);
+  py::module_ io = m.def_submodule("io", "File formats: the system configuration, JIGSAWS recordings.");
+  fulcrum::python::bindIo(io);
+}

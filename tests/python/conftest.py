@@ -1,0 +1,12 @@
+"""pytest set-up for the bindings: run by CTest (python.pytest) with PYTHONPATH=build/python."""
+import os
+import pathlib
+
+import pytest
+
+SOURCE_DIR = pathlib.Path(os.environ.get("FULCRUM_SOURCE_DIR", pathlib.Path(__file__).resolve().parents[2]))
+
+
+@pytest.fixture
+def source_dir():
+    return SOURCE_DIR
