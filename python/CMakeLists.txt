@@ -1,13 +1,13 @@
 # The Python package `fulcrum` (pybind11, NumPy), built into ${PROJECT_BINARY_DIR}/python/fulcrum so
 # that `PYTHONPATH=build/python /usr/bin/python3 -c "import fulcrum"` works from the build tree, and
 # installed into the prefix's site-packages. Few translation units: the bindings add little to a build.
-pybind11_add_module(fulcrum_python MODULE src/module.cpp src/bind_kinematics.cpp src/bind_io.cpp)
+pybind11_add_module(fulcrum_python MODULE src/module.cpp src/bind_kinematics.cpp src/bind_io.cpp src/bind_trajectory.cpp)
 set(FULCRUM_PYTHON_DIR "${PROJECT_BINARY_DIR}/python/fulcrum")
 set_target_properties(fulcrum_python PROPERTIES OUTPUT_NAME _fulcrum LIBRARY_OUTPUT_DIRECTORY "${FULCRUM_PYTHON_DIR}")
-target_link_libraries(fulcrum_python PRIVATE fulcrum::kinematics fulcrum::io fulcrum_warnings)
+target_link_libraries(fulcrum_python PRIVATE fulcrum::kinematics fulcrum::io fulcrum::trajectory fulcrum_warnings)
 
 # The pure-Python part and the type stubs, copied next to the extension.
-set(fulcrum_python_files __init__.py _fulcrum.pyi kinematics.pyi io.pyi py.typed)
+set(fulcrum_python_files __init__.py _fulcrum.pyi kinematics.pyi io.pyi trajectory.pyi py.typed)
 foreach(f IN LISTS fulcrum_python_files)
   add_custom_command(OUTPUT "${FULCRUM_PYTHON_DIR}/${f}"
     COMMAND "${CMAKE_COMMAND}" -E copy "${CMAKE_CURRENT_SOURCE_DIR}/fulcrum/${f}" "${FULCRUM_PYTHON_DIR}/${f}"

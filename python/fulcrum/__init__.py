@@ -8,10 +8,11 @@ names the item). Arrays of the wrong shape raise ValueError naming the argument.
 """
 import sys as _sys
 
-from ._fulcrum import InvalidInput, Status, StatusError, __version__, io, kinematics, status_text
+from ._fulcrum import InvalidInput, Status, StatusError, __version__, io, kinematics, status_text, trajectory
 
 # `import fulcrum.kinematics` and `from fulcrum.io import ...` work like real submodules.
 _sys.modules[__name__ + ".kinematics"] = kinematics
 _sys.modules[__name__ + ".io"] = io
+_sys.modules[__name__ + ".trajectory"] = trajectory
 
-__all__ = ["InvalidInput", "Status", "StatusError", "__version__", "io", "kinematics", "status_text"]
+__all__ = ["InvalidInput", "Status", "StatusError", "__version__", "io", "kinematics", "status_text", "trajectory"]

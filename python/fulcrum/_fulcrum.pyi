@@ -1,6 +1,7 @@
 """Type stubs of fulcrum._fulcrum (kept complete by tests/python/test_stubs.py)."""
 from fulcrum import io as io
 from fulcrum import kinematics as kinematics
+from fulcrum import trajectory as trajectory
 
 __version__: str
 

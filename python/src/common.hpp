@@ -97,5 +97,6 @@ py::array_t<double> array2(const Eigen::MatrixBase<Derived>& M) {
 
 void bindKinematics(py::module_& m);
 void bindIo(py::module_& m);
+void bindTrajectory(py::module_& m);
 
 }  // namespace fulcrum::python

@@ -63,4 +63,6 @@ PYBIND11_MODULE(_fulcrum, m) {
   fulcrum::python::bindKinematics(kin);
   py::module_ io = m.def_submodule("io", "File formats: the system configuration, JIGSAWS recordings.");
   fulcrum::python::bindIo(io);
+  py::module_ trajectory = m.def_submodule("trajectory", "The four tasklet motions of [Paper] eq. (3)-(6), sampled to arrays.");
+  fulcrum::python::bindTrajectory(trajectory);
 }
