@@ -41,17 +41,17 @@ inline Array shaped(const py::handle& obj, const char* name, std::initializer_li
   Array a = Array::ensure(obj);
   if (!a) throw py::value_error(std::string(name) + ": expected an array of numbers");
   bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
-  std::string want = "(", got = "(";
   py::ssize_t i = 0;
-  for (py::ssize_t s : shape) {
-    want += (i ? ", " : "") + std::to_string(s);
-    if (ok && a.shape(i) != s) ok = false;
-    ++i;
-  }
-  for (py::ssize_t k = 0; k < a.ndim(); ++k) got += (k ? ", " : "") + std::to_string(a.shape(k));
-  if (!ok) throw py::value_error(std::string(name) + ": expected shape " + want + (shape.size() == 1 ? ",)" : ")") +
-                                 ", got " + got + (a.ndim() == 1 ? ",)" : ")"));
-  return a;
+  for (py::ssize_t s : shape) ok = ok && a.shape(i++) == s;
+  if (ok) return a;
+  // The message only on failure: a call with the right shape builds no string.
+  const auto text = [](auto first, auto last) {
+    std::string t = "(";
+    for (auto it = first; it != last; ++it) t += (it == first ? "" : ", ") + std::to_string(*it);
+    return t + (last - first == 1 ? ",)" : ")");
+  };
+  throw py::value_error(std::string(name) + ": expected shape " + text(shape.begin(), shape.end()) + ", got " +
+                        text(a.shape(), a.shape() + a.ndim()));
 }
 
 /// An N-vector from a 1-D array of length N.
