@@ -1,13 +1,29 @@
 # The Python package `fulcrum` (pybind11, NumPy), built into ${PROJECT_BINARY_DIR}/python/fulcrum so
 # that `PYTHONPATH=build/python /usr/bin/python3 -c "import fulcrum"` works from the build tree, and
 # installed into the prefix's site-packages. Few translation units: the bindings add little to a build.
-pybind11_add_module(fulcrum_python MODULE src/module.cpp src/bind_kinematics.cpp src/bind_io.cpp src/bind_trajectory.cpp)
+# fem (CHOLMOD) is bound when its module is built; every other bound module needs only Eigen and
+# nlohmann-json.
+pybind11_add_module(fulcrum_python MODULE src/module.cpp src/bind_kinematics.cpp src/bind_io.cpp src/bind_trajectory.cpp
+                    src/bind_task.cpp src/bind_skill.cpp src/bind_skill_knowledge.cpp src/bind_vision.cpp src/bind_haptics.cpp)
 set(FULCRUM_PYTHON_DIR "${PROJECT_BINARY_DIR}/python/fulcrum")
 set_target_properties(fulcrum_python PROPERTIES OUTPUT_NAME _fulcrum LIBRARY_OUTPUT_DIRECTORY "${FULCRUM_PYTHON_DIR}")
-target_link_libraries(fulcrum_python PRIVATE fulcrum::kinematics fulcrum::io fulcrum::trajectory fulcrum_warnings)
+# Line tables only (-g1) where the build type asks for debug information: full -g doubles the
+# bindings' compile time (pybind11's templates) and a backtrace through the extension needs lines only.
+target_compile_options(fulcrum_python PRIVATE $<$<CONFIG:RelWithDebInfo,Debug>:-g1>)
+target_link_libraries(fulcrum_python PRIVATE fulcrum::kinematics fulcrum::io fulcrum::trajectory fulcrum::task
+                      fulcrum::skill fulcrum::vision fulcrum::haptics fulcrum_warnings)
+if("fem" IN_LIST FULCRUM_BUILT_MODULES)
+  target_sources(fulcrum_python PRIVATE src/bind_fem.cpp)
+  target_link_libraries(fulcrum_python PRIVATE fulcrum::fem)
+  target_compile_definitions(fulcrum_python PRIVATE FULCRUM_PYTHON_FEM)
+  set(fulcrum_python_fem_stub fem.pyi)
+else()
+  message(STATUS "fulcrum: the fem module is not built (no CHOLMOD): fulcrum.fem is left out of the Python package")
+endif()
 
 # The pure-Python part and the type stubs, copied next to the extension.
-set(fulcrum_python_files __init__.py _fulcrum.pyi kinematics.pyi io.pyi trajectory.pyi py.typed)
+set(fulcrum_python_files __init__.py _fulcrum.pyi kinematics.pyi io.pyi trajectory.pyi task.pyi skill.pyi vision.pyi
+    haptics.pyi ${fulcrum_python_fem_stub} py.typed)
 foreach(f IN LISTS fulcrum_python_files)
   add_custom_command(OUTPUT "${FULCRUM_PYTHON_DIR}/${f}"
     COMMAND "${CMAKE_COMMAND}" -E copy "${CMAKE_CURRENT_SOURCE_DIR}/fulcrum/${f}" "${FULCRUM_PYTHON_DIR}/${f}"
@@ -54,5 +70,27 @@ if(FULCRUM_BUILD_TESTS)
       COMMAND "${Python_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/examples/python/gantry_trocar_path.py"
               --out "${PROJECT_BINARY_DIR}/python-gantry-test")
     set_tests_properties(python.example_gantry_trocar_path PROPERTIES LABELS python TIMEOUT 300 ENVIRONMENT "${env}")
+    # Segmenting a JIGSAWS trial: a real one (the scorer trained on the other subjects) where the
+    # recordings lie beside the checkout, else a synthetic trial in the JIGSAWS layout.
+    set(jigsaws "${PROJECT_SOURCE_DIR}/../shared/data/jigsaws/Knot_Tying")
+    set(segment_script "${PROJECT_SOURCE_DIR}/examples/python/segment_jigsaws.py")
+    if(EXISTS "${jigsaws}/transcriptions")
+      add_test(NAME python.example_segment_jigsaws
+        COMMAND "${Python_EXECUTABLE}" "${segment_script}" --jigsaws "${jigsaws}" --trial Knot_Tying_B001
+                --out "${PROJECT_BINARY_DIR}/python-segment-test")
+      set_tests_properties(python.example_segment_jigsaws PROPERTIES LABELS python TIMEOUT 300 ENVIRONMENT "${env}")
+    elseif(TARGET fulcrum-segment)
+      message(STATUS "fulcrum: ${jigsaws} not found: python.example_segment_jigsaws runs on a synthetic trial")
+      set(synthetic "${PROJECT_BINARY_DIR}/python-segment-synthetic")
+      add_test(NAME python.segment_synthetic_trial COMMAND fulcrum-segment --write-synthetic "${synthetic}")
+      add_test(NAME python.example_segment_jigsaws
+        COMMAND "${Python_EXECUTABLE}" "${segment_script}" "${synthetic}/Synthetic_S001.txt"
+                "${synthetic}/Synthetic_S001.transcription.txt" --out "${PROJECT_BINARY_DIR}/python-segment-test")
+      set_tests_properties(python.segment_synthetic_trial PROPERTIES FIXTURES_SETUP python_synthetic LABELS python)
+      set_tests_properties(python.example_segment_jigsaws PROPERTIES FIXTURES_REQUIRED python_synthetic LABELS python
+                           TIMEOUT 300 ENVIRONMENT "${env}")
+    else()
+      message(STATUS "fulcrum: neither ${jigsaws} nor the examples: python.example_segment_jigsaws is not added")
+    endif()
   endif()
 endif()

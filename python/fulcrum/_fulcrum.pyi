@@ -1,7 +1,11 @@
 """Type stubs of fulcrum._fulcrum (kept complete by tests/python/test_stubs.py)."""
+from fulcrum import haptics as haptics
 from fulcrum import io as io
 from fulcrum import kinematics as kinematics
+from fulcrum import skill as skill
+from fulcrum import task as task
 from fulcrum import trajectory as trajectory
+from fulcrum import vision as vision
 
 __version__: str
 
@@ -39,5 +43,15 @@ class StatusError(RuntimeError):
 class InvalidInput(ValueError):
     """fulcrum refused its input; item names the offending item."""
     item: str
+
+class Report:
+    """An offline computation's outcome: a status and, unless OK, why."""
+    @property
+    def status(self) -> Status: ...
+    @property
+    def reason(self) -> str: ...
+    @property
+    def ok(self) -> bool: ...
+    def __bool__(self) -> bool: ...
 
 def status_text(status: Status) -> str: ...

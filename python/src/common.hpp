@@ -2,9 +2,11 @@
 // exceptions a failed status or bad input raises in Python.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <pybind11/numpy.h>
@@ -12,6 +14,7 @@
 
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/status.hpp"
+#include "fulcrum/task/task.hpp"
 
 namespace fulcrum::python {
 
@@ -95,8 +98,49 @@ py::array_t<double> array2(const Eigen::MatrixBase<Derived>& M) {
   return a;
 }
 
+/// A 1-D array as doubles, or ValueError naming `name`.
+inline std::vector<double> doubles(const py::handle& obj, const char* name) {
+  const Array a = Array::ensure(obj);
+  if (!a || a.ndim() != 1) throw py::value_error(std::string(name) + ": expected a 1-D array");
+  return {a.data(), a.data() + a.shape(0)};
+}
+
+/// A 1-D array of doubles.
+inline py::array_t<double> array(const std::vector<double>& v) {
+  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+/// (n, 3) rows as 3-vectors, or ValueError naming `name`.
+inline std::vector<Eigen::Vector3d> vectors3(const py::handle& obj, const char* name) {
+  const Array a = Array::ensure(obj);
+  if (!a || a.ndim() != 2 || a.shape(1) != 3) throw py::value_error(std::string(name) + ": expected an (n, 3) array");
+  std::vector<Eigen::Vector3d> v(static_cast<std::size_t>(a.shape(0)));
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) v[static_cast<std::size_t>(i)] = {a.at(i, 0), a.at(i, 1), a.at(i, 2)};
+  return v;
+}
+
+/// An (n, 3) array of 3-vectors.
+inline py::array_t<double> rows3(const std::vector<Eigen::Vector3d>& v) {
+  py::array_t<double> a({static_cast<py::ssize_t>(v.size()), py::ssize_t(3)});
+  for (std::size_t i = 0; i < v.size(); ++i)
+    for (int j = 0; j < 3; ++j) a.mutable_at(static_cast<py::ssize_t>(i), j) = v[i](j);
+  return a;
+}
+
 void bindKinematics(py::module_& m);
 void bindIo(py::module_& m);
 void bindTrajectory(py::module_& m);
+void bindTask(py::module_& m);
+void bindSkill(py::module_& m);
+void bindSkillKnowledge(py::module_& m);
+void bindVision(py::module_& m);
+void bindFem(py::module_& m);
+void bindHaptics(py::module_& m);
+
+/// InvalidInput naming the relation unless every relation of `t` names tasklets of `t` (a Task built
+/// field by field in Python may not; the C++ indexes them unchecked).
+void checkRelationIndices(const task::Task& t);
 
 }  // namespace fulcrum::python

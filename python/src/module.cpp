@@ -3,6 +3,7 @@
 #include <pybind11/pybind11.h>
 
 #include "common.hpp"
+#include "fulcrum/core/report.hpp"
 #include "fulcrum/core/version.hpp"
 
 namespace py = pybind11;
@@ -59,10 +60,33 @@ PYBIND11_MODULE(_fulcrum, m) {
     }
   });
 
+  py::class_<fulcrum::core::Report>(m, "Report", "An offline computation's outcome: a status and, unless OK, why.")
+      .def_readonly("status", &fulcrum::core::Report::status)
+      .def_readonly("reason", &fulcrum::core::Report::reason)
+      .def_property_readonly("ok", &fulcrum::core::Report::ok)
+      .def("__bool__", &fulcrum::core::Report::ok)
+      .def("__repr__", [](const fulcrum::core::Report& r) {
+        return "<fulcrum.Report " + std::string(fulcrum::core::toString(r.status)) + (r.reason.empty() ? "" : ": " + r.reason) + ">";
+      });
+
   py::module_ kin = m.def_submodule("kinematics", "OPW arms, robot models, the trocar, arms, the four-arm gantry.");
   fulcrum::python::bindKinematics(kin);
   py::module_ io = m.def_submodule("io", "File formats: the system configuration, JIGSAWS recordings.");
   fulcrum::python::bindIo(io);
   py::module_ trajectory = m.def_submodule("trajectory", "The four tasklet motions of [Paper] eq. (3)-(6), sampled to arrays.");
   fulcrum::python::bindTrajectory(trajectory);
+  py::module_ task = m.def_submodule("task", "The task algebra of [Paper] 3.1: task files, validation, schedules, conflicts.");
+  fulcrum::python::bindTask(task);
+  py::module_ skill = m.def_submodule("skill", "Learning by demonstration: events, gesture segmentation, boundary scoring, "
+                                               "the task automaton, the knowledge base.");
+  fulcrum::python::bindSkill(skill);
+  fulcrum::python::bindSkillKnowledge(skill);
+  py::module_ vision = m.def_submodule("vision", "Cameras, stereo triangulation, interaction matrices, the control laws.");
+  fulcrum::python::bindVision(vision);
+  py::module_ haptics = m.def_submodule("haptics", "The incision force model of eq. (23) and its identification.");
+  fulcrum::python::bindHaptics(haptics);
+#ifdef FULCRUM_PYTHON_FEM
+  py::module_ fem = m.def_submodule("fem", "Tetrahedral meshes, the cuttable XFEM body (CHOLMOD), VTU output.");
+  fulcrum::python::bindFem(fem);
+#endif
 }
