@@ -3,7 +3,6 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <fstream>
 #include <random>
 #include <string>
@@ -25,15 +24,14 @@ namespace {
 // ------------------------------------------------------------------------------------------------
 // (a) Teleoperated incision over a delayed link.
 
-// Master → slave: the tool-tip target; slave → master: the measured force, echoing the command stamp.
-struct CommandPacket {
-  std::uint64_t stamp;
-  double p[3], v[3];
-};
-struct ForcePacket {
-  std::uint64_t echo;
-  double f[3], t;
-};
+// Master → slave: `net::CommandMessage` (the tool-tip target); slave → master: `net::ReportMessage`
+// (the measured force, echoing the command stamp) — sealed, authenticated and checked for freshness by
+// the link's endpoints, as on the robot.
+net::Key demoLinkKey() {
+  net::Key k{};  // a demo key; a deployment loads its key from protected storage
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(0x3C ^ (29 * i));
+  return k;
+}
 
 enum class Display { kUndelayed, kPredictionOff, kPredictionOn };
 const char* displayName(Display d) {
@@ -49,6 +47,9 @@ struct IncisionRun {
   std::vector<IncisionSample> master;  // 1 kHz, master clock
   double peak_displayed = 0, peak_tissue = 0;
   long refused = 0, missed = 0, mxt_cycles = 0, lost = 0;
+  // The link: packets each end authenticated and accepted, refused (forged, replayed, stale,
+  // malformed), and datagrams the socket did not take.
+  std::uint64_t commands = 0, reports = 0, link_refused = 0, unsent = 0;
 };
 
 // The intended insertion depth below the surface [m]: from 5 mm above, in at `speed`, hold, out.
@@ -90,6 +91,10 @@ IncisionRun runIncision(Display display, double duration, double rtt) {
   way.delay = display == Display::kUndelayed ? 0.0 : 0.5 * rtt;
   way.preserve_order = true;
   sim::UdpRelay relay(master_sock.port(), slave_sock.port(), way, way);
+  net::EndpointOptions link_options;
+  link_options.max_age = std::max(0.5, 2.0 * rtt);  // the relay's own delay is not staleness
+  net::MasterEndpoint master_link(demoLinkKey(), 1, link_options);
+  net::SlaveEndpoint slave_link(demoLinkKey(), 1, link_options);
   std::atomic<bool> stop{false};
   std::thread relay_thread([&] { relay.run(stop); });
   const Clock::time_point t0 = Clock::now();
@@ -106,10 +111,13 @@ IncisionRun runIncision(Display display, double duration, double rtt) {
       (void)pacer.wait();
       std::size_t n = 0;
       while (slave_sock.receive(dg.bytes.data(), dg.bytes.size(), n) == Status::kOk) {
-        if (n != sizeof(CommandPacket)) continue;
-        CommandPacket c;
-        std::memcpy(&c, dg.bytes.data(), sizeof c);
-        if (c.stamp > newest) newest = c.stamp, target = Vector3d(c.p[0], c.p[1], c.p[2]);
+        net::CommandMessage c;
+        if (slave_link.receive(dg.bytes.data(), n, secondsSince(t0), c) != Status::kOk) {
+          ++run.link_refused;
+          continue;
+        }
+        ++run.commands;
+        if (c.stamp > newest) newest = c.stamp, target = c.position;
       }
       kinematics::ArmJoints<double> next;
       core::Isometry3d T_target;
@@ -130,10 +138,17 @@ IncisionRun runIncision(Display display, double duration, double rtt) {
       last_tip = b.position;
       Vector3d f = Vector3d::Zero();
       if (tissue.predict(b, f) != Status::kOk) f.setZero();
-      ForcePacket fp{newest, {f.x(), f.y(), f.z()}, secondsSince(t0)};
-      std::memcpy(dg.bytes.data(), &fp, sizeof fp);
-      (void)slave_sock.sendTo(dg.bytes.data(), sizeof fp, relay.slaveSidePort());
-      slave_log.emplace_back(fp.t, -f.dot(d));
+      net::ReportMessage r;
+      r.echo = newest;
+      r.time = secondsSince(t0);
+      r.force = f;
+      r.position = b.position;
+      r.state = static_cast<std::uint8_t>(net::LinkState::kEngaged);
+      std::size_t w = 0;
+      if (slave_link.send(r, dg.bytes.data(), dg.bytes.size(), w) != Status::kOk ||
+          slave_sock.sendTo(dg.bytes.data(), w, relay.slaveSidePort()) != Status::kOk)
+        ++run.unsent;
+      slave_log.emplace_back(r.time, -f.dot(d));
     }
   });
   // The master: 1 kHz, the scripted operator on the simulated PHANToM, the console maps it with
@@ -161,19 +176,30 @@ IncisionRun runIncision(Display display, double duration, double rtt) {
     int arm_index = 0;
     Vector3d target = Vector3d::Zero();
     (void)console.update(0, s, arm_index, target);
-    CommandPacket c{++stamp, {target.x(), target.y(), target.z()}, {0, 0, 0}};
     const Vector3d v = (target - previous_target) / 1e-3;
     previous_target = target;
-    for (int i = 0; i < 3; ++i) c.v[i] = v(i);
-    std::memcpy(dg.bytes.data(), &c, sizeof c);
-    (void)master_sock.sendTo(dg.bytes.data(), sizeof c, relay.masterSidePort());
+    net::CommandMessage c;
+    c.stamp = ++stamp;
+    c.time = secondsSince(t0);
+    c.position = target;
+    c.velocity = v;
+    c.clutch = true;
+    std::size_t w = 0;
+    if (master_link.send(c, dg.bytes.data(), dg.bytes.size(), w) != Status::kOk ||
+        master_sock.sendTo(dg.bytes.data(), w, relay.masterSidePort()) != Status::kOk)
+      ++run.unsent;
     std::size_t n = 0;
     while (master_sock.receive(dg.bytes.data(), dg.bytes.size(), n) == Status::kOk) {
-      if (n != sizeof(ForcePacket)) continue;
-      ForcePacket fp;
-      std::memcpy(&fp, dg.bytes.data(), sizeof fp);
-      delayed = Vector3d(fp.f[0], fp.f[1], fp.f[2]);
-      if (fp.echo > 0) (void)compensator.measurement(fp.echo, delayed);
+      net::ReportMessage r;
+      if (master_link.receive(dg.bytes.data(), n, secondsSince(t0), r) != Status::kOk) {
+        ++run.link_refused;
+        continue;
+      }
+      ++run.reports;
+      delayed = r.force;
+      // A report before any command was applied (echo 0) pairs with nothing; a repeated or reordered
+      // echo is refused by the compensator as stale, by design (it keeps the newer pairing).
+      if (r.echo > 0) (void)compensator.measurement(r.echo, delayed);
     }
     haptics::BladeState b;
     b.position = target;
@@ -230,7 +256,7 @@ bool partA(const Options& o, std::string& report) {
     for (std::size_t i = 0; i < n; ++i) e += std::pow(r.master[i].displayed - runs[0].master[i].displayed, 2);
     return std::sqrt(e / static_cast<double>(n));
   };
-  char line[400];
+  char line[640];
   std::snprintf(
       line, sizeof line,
       "(a) teleoperated incision, %.0f ms round trip over the UDP relay, MXT at 7.11 ms, scale 0.5:\n",
@@ -242,11 +268,14 @@ bool partA(const Options& o, std::string& report) {
     std::snprintf(
         line, sizeof line,
         "    %-15s peak displayed %.2f N (tissue %.2f N); displayed − tissue RMS %.3f N; vs undelayed "
-        "RMS %.3f N; MXT %ld cycles, %ld refused, %ld missed\n",
+        "RMS %.3f N; MXT %ld cycles, %ld refused, %ld missed; sealed link %llu commands, %llu reports "
+        "accepted, %llu refused, %llu unsent\n",
         displayName(static_cast<Display>(i)), r.peak_displayed, r.peak_tissue, rms(r),
-        i == 0 ? 0.0 : vsReference(r), r.mxt_cycles, r.refused, r.missed);
+        i == 0 ? 0.0 : vsReference(r), r.mxt_cycles, r.refused, r.missed,
+        static_cast<unsigned long long>(r.commands), static_cast<unsigned long long>(r.reports),
+        static_cast<unsigned long long>(r.link_refused), static_cast<unsigned long long>(r.unsent));
     report += line;
-    ok = ok && r.lost == 0 && r.peak_tissue > 1.0;
+    ok = ok && r.lost == 0 && r.peak_tissue > 1.0 && r.link_refused == 0 && r.commands > 0 && r.reports > 0;
   }
   const bool better = vsReference(runs[2]) < vsReference(runs[1]);
   report +=

@@ -6,4 +6,5 @@
 
 #include "fulcrum/io/demonstration.hpp"
 #include "fulcrum/io/json.hpp"
+#include "fulcrum/io/pose_json.hpp"
 #include "fulcrum/io/system_config_file.hpp"

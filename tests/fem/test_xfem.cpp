@@ -758,6 +758,24 @@ TEST(Xfem, StepAndContactForceAllocateNothing) {
     o.enrichment.drop_threshold = drop;
     EXPECT_THROW(XfemBody<>(mesh, {0}, {1}, o), InvalidInput) << "drop threshold " << drop;
   }
+  for (const double damping : {std::nan(""), -1.0, std::numeric_limits<double>::infinity()}) {
+    BodyOptions o = staticOptions();
+    o.rayleigh_beta = damping;
+    EXPECT_THROW(XfemBody<>(mesh, {0}, {1}, o), InvalidInput) << "rayleigh_beta " << damping;
+    o = staticOptions();
+    o.rayleigh_alpha = damping;
+    EXPECT_THROW(XfemBody<>(mesh, {0}, {1}, o), InvalidInput) << "rayleigh_alpha " << damping;
+  }
+  {  // every node held: nothing to solve, said as such
+    std::vector<int> all(static_cast<std::size_t>(mesh.nodeCount()));
+    for (int i = 0; i < mesh.nodeCount(); ++i) all[static_cast<std::size_t>(i)] = i;
+    try {
+      XfemBody<> held(mesh, all, {}, staticOptions());
+      ADD_FAILURE() << "a body without a free node was accepted";
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find("no free node"), std::string::npos) << e.what();
+    }
+  }
   BodyOptions g = staticOptions();
   g.contact_groups = {0, 1};  // two groups for one contact node
   EXPECT_THROW(XfemBody<>(mesh, {0}, {1}, g), InvalidInput);

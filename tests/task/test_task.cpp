@@ -27,6 +27,17 @@ Task chain(int n) {
   return t;
 }
 
+TEST(Validation, RelationsNamingMissingTaskletsAreReportedNotIndexed) {
+  Task t = chain(2);
+  t.relate("a", RelationType::kPrecedes, "b");
+  t.relations.push_back({RelationType::kPrecedes, 0, 7, false});   // built field by field
+  t.relations.push_back({RelationType::kExcludes, -1, 1, false});
+  const std::vector<Violation> v = t.validate();
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_EQ(v[0].what, "relation 1 names tasklet 7 of 2");
+  EXPECT_EQ(v[1].what, "relation 2 names tasklet -1 of 2");
+}
+
 TEST(Contradictions, PrecedenceCycle) {
   Task t = chain(4);
   t.relate("a", RelationType::kPrecedes, "b");

@@ -22,6 +22,8 @@ inline constexpr double kAtanP[5] = {-8.750608600031904122785e-1, -1.61575371873
 inline constexpr double kAtanQ[5] = {2.485846490142306297962e1, 1.650270098316988542046e2, 4.328810604912902668951e2,
                                      4.853903996359136964868e2, 1.945506571482613964425e2};
 inline constexpr double kTan3PiOver8 = 2.41421356237309504880;
+inline constexpr double kPiOver2 = std::numbers::pi / 2;  // fl(π/2): halving is exact
+inline constexpr double kPiOver4 = std::numbers::pi / 4;
 inline constexpr double kPiOver2Tail = 6.123233995736765886130e-17;  // π/2 − fl(π/2)
 inline constexpr double kPiTail = 1.2246467991473531772e-16;         // π − fl(π)
 
@@ -33,11 +35,11 @@ inline double atanNonNegative(double x) noexcept {
   constexpr double kMoreBits = kPiOver2Tail;
   double y = 0, tail = 0;
   if (x > kTan3PiOver8) {
-    y = M_PI_2;
+    y = kPiOver2;
     tail = kMoreBits;
     x = -1.0 / x;
   } else if (x > 0.66) {
-    y = M_PI_4;
+    y = kPiOver4;
     tail = 0.5 * kMoreBits;
     x = (x - 1.0) / (x + 1.0);
   }
@@ -89,7 +91,7 @@ inline Packet atan2Packet(const Packet& y, const Packet& x) noexcept {
     p = ei::padd(ei::pmul(p, z), ei::pset1<Packet>(kAtanP[i]));
     q = ei::padd(ei::pmul(q, z), ei::pset1<Packet>(kAtanQ[i]));
   }
-  const Packet base = ei::pselect(big, ei::pset1<Packet>(M_PI_2), ei::pselect(mid, ei::pset1<Packet>(M_PI_4), zero));
+  const Packet base = ei::pselect(big, ei::pset1<Packet>(kPiOver2), ei::pselect(mid, ei::pset1<Packet>(kPiOver4), zero));
   const Packet tail =
       ei::pselect(big, ei::pset1<Packet>(kPiOver2Tail), ei::pselect(mid, ei::pset1<Packet>(0.5 * kPiOver2Tail), zero));
   const Packet a = ei::padd(base, ei::padd(ei::padd(ei::pmul(t, ei::pdiv(ei::pmul(z, p), q)), tail), t));

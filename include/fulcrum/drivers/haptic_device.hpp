@@ -65,7 +65,7 @@ class ForceLimiter {
   /// @param f requested force [N]
   /// @param[out] out the limited force [N] (zero for a non-finite request)
   /// @return `kOk`; `kThresholdReached` when clamped or scaled; `kNonFiniteInput` (output zero)
-  Status limit(const Eigen::Vector3d& f, Eigen::Vector3d& out) noexcept {
+  [[nodiscard]] Status limit(const Eigen::Vector3d& f, Eigen::Vector3d& out) noexcept {
     if (!core::allFinite(f)) {
       out.setZero();
       return Status::kNonFiniteInput;

@@ -61,7 +61,7 @@ class MasterConsole {
   /// @param master index
   /// @param arm index
   /// @return `kOutOfRange` for a bad index, `kInvalidArgument` if another master holds `arm`
-  Status assign(int master, int arm) noexcept {
+  [[nodiscard]] Status assign(int master, int arm) noexcept {
     if (master < 0 || master >= static_cast<int>(masters_.size()) || arm < 0 ||
         arm >= static_cast<int>(targets_.size()))
       return Status::kOutOfRange;
@@ -82,7 +82,7 @@ class MasterConsole {
   /// @param[out] tip_target that arm's tool-tip target [m]
   /// @return `kOk`; `kNotReady` while clutched (the target holds); `kNonFiniteInput` (target holds);
   ///         `kOutOfRange` for a bad index
-  Status update(int master, const HapticState& s, int& arm, Eigen::Vector3d& tip_target) noexcept {
+  [[nodiscard]] Status update(int master, const HapticState& s, int& arm, Eigen::Vector3d& tip_target) noexcept {
     if (master < 0 || master >= static_cast<int>(masters_.size())) return Status::kOutOfRange;
     Master& m = masters_[static_cast<std::size_t>(master)];
     arm = m.arm;

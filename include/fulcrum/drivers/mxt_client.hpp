@@ -82,7 +82,7 @@ class MxtClient {
   /// Opens the exchange: no-motion packets until the controller answers with its joints (up to
   /// `max_missed` cycles); the answer becomes the first target (the arm holds).
   /// @return `kOk`, or `kLinkLost` if the controller never answered
-  Status connect() noexcept {
+  [[nodiscard]] Status connect() noexcept {
     link_lost_ = false;
     consecutive_missed_ = 0;
     for (int i = 0; i < o_.max_missed; ++i) {
@@ -104,7 +104,7 @@ class MxtClient {
   /// @return `kOk`; `kNonFiniteInput`, `kOutOfRange` (limits), `kStepTooLarge` (speed) for a refused
   ///         target; `kNotConverged` for a missed reply; `kLinkLost` once `max_missed` replies were
   ///         missed in a row (nothing is sent any more until `connect`); `kNotReady` before `connect`
-  Status moveJoints(const Joints6& q) noexcept {
+  [[nodiscard]] Status moveJoints(const Joints6& q) noexcept {
     if (!connected_) return Status::kNotReady;
     if (link_lost_) return Status::kLinkLost;
     const Status check = admissible(q);
@@ -119,7 +119,7 @@ class MxtClient {
 
   /// One cycle holding the last target.
   /// @return as `moveJoints`
-  Status hold() noexcept {
+  [[nodiscard]] Status hold() noexcept {
     if (!connected_) return Status::kNotReady;
     if (link_lost_) return Status::kLinkLost;
     return exchange(MxtCommand::kMove, target_);
@@ -127,7 +127,7 @@ class MxtClient {
 
   /// Ends real-time control (Command 255); the client must `connect` again afterwards.
   /// @return `kOk` when the controller acknowledged
-  Status end() noexcept {
+  [[nodiscard]] Status end() noexcept {
     if (!connected_) return Status::kNotReady;
     const Status s = exchange(MxtCommand::kEnd, target_);
     connected_ = false;
@@ -179,7 +179,7 @@ class MxtClient {
     return o;
   }
 
-  Status exchange(MxtCommand command, const Joints6& q) noexcept {
+  [[nodiscard]] Status exchange(MxtCommand command, const Joints6& q) noexcept {
     MxtPacket p;
     p.command = static_cast<std::uint16_t>(command);
     p.send_type =

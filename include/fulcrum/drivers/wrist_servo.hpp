@@ -52,7 +52,7 @@ class WristServoCommand {
   /// @param[out] actuators [rad]; untouched unless `kOk`
   /// @return `kNonFiniteInput`, `kOutOfRange` (joint limits), `kStepTooLarge` (faster than
   ///         motor_speed from the last command)
-  Status command(const Vector4& joints, Vector4& actuators) noexcept {
+  [[nodiscard]] Status command(const Vector4& joints, Vector4& actuators) noexcept {
     if (!core::allFinite(joints)) return Status::kNonFiniteInput;
     if (!o_.limits.contains(joints)) return Status::kOutOfRange;
     const Vector4 a = c_.actuatorsFromJoints(joints);
@@ -67,7 +67,7 @@ class WristServoCommand {
   /// @param joints (roll, pitch, yaw, jaw) [rad]
   /// @param[out] actuators [rad]; untouched unless `kOk` or `kThresholdReached`
   /// @return `kOk`; `kThresholdReached` when the step was shortened; `kNonFiniteInput`, `kOutOfRange`
-  Status commandLimited(const Vector4& joints, Vector4& actuators) noexcept {
+  [[nodiscard]] Status commandLimited(const Vector4& joints, Vector4& actuators) noexcept {
     if (!core::allFinite(joints)) return Status::kNonFiniteInput;
     if (!o_.limits.contains(joints)) return Status::kOutOfRange;
     const double m = o_.motor_speed / o_.rate;

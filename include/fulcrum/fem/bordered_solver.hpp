@@ -36,7 +36,7 @@ class BorderedSolver {
 
   /// Factors the base block B (n×n, symmetric positive definite; lower triangle read) and clears the
   /// border. Setup-time.
-  core::Status factorBase(const SparseMatrix& B) {
+  [[nodiscard]] core::Status factorBase(const SparseMatrix& B) {
     m_ = 0;
     n_ = 0;
     const core::Status s = base_.factorize(B);
@@ -56,7 +56,7 @@ class BorderedSolver {
   /// @return `kCapacityExceeded` when m > max_border, `kSingular` when the Schur complement is not
   ///         numerically positive definite (a pivot below 1e-11 of its diagonal entry; nothing
   ///         changed in either case), `kNotReady` before `factorBase`
-  core::Status setBorder(const SparseMatrix& C, const Eigen::MatrixXd& D, const std::vector<int>& dirty) {
+  [[nodiscard]] core::Status setBorder(const SparseMatrix& C, const Eigen::MatrixXd& D, const std::vector<int>& dirty) {
     if (n_ == 0) return core::Status::kNotReady;
     const int m = static_cast<int>(C.cols());
     if (m > cap_) return core::Status::kCapacityExceeded;
@@ -137,7 +137,7 @@ class BorderedSolver {
 
   /// Solves the bordered system in place: on entry `r` (n) and `s` (m) hold the right-hand side, on
   /// return the solution x and y. noexcept and allocation-free.
-  core::Status solve(Eigen::VectorXd& r, Eigen::VectorXd& s) noexcept {
+  [[nodiscard]] core::Status solve(Eigen::VectorXd& r, Eigen::VectorXd& s) noexcept {
     if (n_ == 0) return core::Status::kNotReady;
     if (r.size() != n_ || s.size() != m_) return core::Status::kInvalidArgument;
     if (m_ == 0) return base_.solveInPlace(r);

@@ -71,7 +71,7 @@ class IncisionSimulation {
 
   /// Haptic thread: the newest contact displacement (3c [m]) for the next deformation step.
   /// @return `kInvalidArgument` (wrong size), `kNonFiniteInput`; nothing published then
-  core::Status setContactDisplacement(const Eigen::VectorXd& u_contact) noexcept {
+  [[nodiscard]] core::Status setContactDisplacement(const Eigen::VectorXd& u_contact) noexcept {
     if (u_contact.size() != du_.size()) return core::Status::kInvalidArgument;
     if (!core::allFinite(u_contact)) return core::Status::kNonFiniteInput;
     command_.back() = u_contact;
@@ -84,7 +84,7 @@ class IncisionSimulation {
   /// @param u_contact 3c contact displacement [m]
   /// @param[out] f 3c reaction [N]; untouched unless `kOk`
   /// @return `kNotReady` before the first step, `kInvalidArgument`, `kNonFiniteInput`
-  core::Status contactForce(const Eigen::VectorXd& u_contact, Eigen::VectorXd& f) noexcept {
+  [[nodiscard]] core::Status contactForce(const Eigen::VectorXd& u_contact, Eigen::VectorXd& f) noexcept {
     if (u_contact.size() != du_.size() || f.size() != du_.size()) return core::Status::kInvalidArgument;
     if (!core::allFinite(u_contact)) return core::Status::kNonFiniteInput;
     const ContactSnapshot& s = snapshots_.read();
@@ -108,7 +108,7 @@ class IncisionSimulation {
 
   /// One worker iteration, synchronously (for tests and single-threaded use; not while started).
   /// @return the step's status
-  core::Status stepOnce() { return iterate(); }
+  [[nodiscard]] core::Status stepOnce() { return iterate(); }
 
   /// The body (worker-owned: read it only while the worker is stopped).
   [[nodiscard]] const XfemBody<Backend>& body() const noexcept { return body_; }
@@ -129,7 +129,7 @@ class IncisionSimulation {
     return s;
   }
 
-  core::Status iterate() {
+  [[nodiscard]] core::Status iterate() {
     bool cut = false;
     {
       const std::lock_guard<std::mutex> lock(cut_mutex_);

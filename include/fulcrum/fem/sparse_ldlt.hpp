@@ -59,7 +59,7 @@ class CholmodLdlt {
   /// Analyses and factorises A (square, symmetric; only its lower triangle is read).
   /// @return `kSingular` when A is not positive definite (CHOLMOD's minor < n), `kInvalidArgument`
   ///         for a non-square or empty A
-  core::Status factorize(const SparseMatrix& A) {
+  [[nodiscard]] core::Status factorize(const SparseMatrix& A) {
     release();
     if (A.rows() != A.cols() || A.rows() == 0 || !A.isCompressed()) return core::Status::kInvalidArgument;
     cholmod_sparse S = view(A);
@@ -139,7 +139,7 @@ class CholmodLdlt {
   /// x ← A⁻¹·x on CHOLMOD's simplicial factor, allocation-free: `cholmod_solve2` mallocs twice per
   /// call even with its workspaces kept, so the factor is copied once into packed arrays (L by chains
   /// of columns, D apart) and solved here: `forwardInPlace`, D⁻¹, `backwardInPlace`.
-  core::Status solveInPlace(Eigen::VectorXd& x) noexcept {
+  [[nodiscard]] core::Status solveInPlace(Eigen::VectorXd& x) noexcept {
     const core::Status s = forwardInPlace(x);
     if (s != core::Status::kOk) return s;
     x.array() *= dinv_.array();
@@ -148,7 +148,7 @@ class CholmodLdlt {
   /// x ← L⁻¹·P·x (A = Pᵀ·L·D·Lᵀ·P): the forward half of a solve; the result is in the permuted
   /// order. Work is proportional to the reach of x's nonzeros (zero entries are skipped), so a sparse
   /// right-hand side costs what its elimination-tree paths cost. noexcept, allocation-free.
-  core::Status forwardInPlace(Eigen::VectorXd& x) noexcept {
+  [[nodiscard]] core::Status forwardInPlace(Eigen::VectorXd& x) noexcept {
     if (factor_ == nullptr) return core::Status::kNotReady;
     if (x.size() != n_) return core::Status::kInvalidArgument;
     for (int k = 0; k < n_; ++k) work_(k) = x(perm_[static_cast<std::size_t>(k)]);
@@ -157,7 +157,7 @@ class CholmodLdlt {
     return core::Status::kOk;
   }
   /// x ← Pᵀ·L⁻ᵀ·x: the backward half (x in the permuted order on entry). noexcept, allocation-free.
-  core::Status backwardInPlace(Eigen::VectorXd& x) noexcept {
+  [[nodiscard]] core::Status backwardInPlace(Eigen::VectorXd& x) noexcept {
     if (factor_ == nullptr) return core::Status::kNotReady;
     if (x.size() != n_) return core::Status::kInvalidArgument;
     work_ = x;
@@ -168,7 +168,7 @@ class CholmodLdlt {
   /// D⁻¹ of A = Pᵀ·L·D·Lᵀ·P (n, permuted order; empty before `factorize`).
   [[nodiscard]] const Eigen::VectorXd& inversePivots() const noexcept { return dinv_; }
   /// X ← A⁻¹·X, all columns in one call (setup-time).
-  core::Status solveInPlace(Eigen::MatrixXd& X) { return solve(X.data(), static_cast<int>(X.cols()), xk_); }
+  [[nodiscard]] core::Status solveInPlace(Eigen::MatrixXd& X) { return solve(X.data(), static_cast<int>(X.cols()), xk_); }
 
   /// Order of the factorised matrix (0 before `factorize`).
   [[nodiscard]] int rows() const noexcept { return n_; }
@@ -259,7 +259,7 @@ class CholmodLdlt {
     return S;
   }
 
-  core::Status solve(double* data, int cols, Work& w) noexcept {
+  [[nodiscard]] core::Status solve(double* data, int cols, Work& w) noexcept {
     if (factor_ == nullptr) return core::Status::kNotReady;
     cholmod_dense B{};
     B.nrow = static_cast<std::size_t>(n_);
@@ -308,7 +308,7 @@ class EigenLdlt {
 
   /// Analyses and factorises A (only its lower triangle is read).
   /// @return `kSingular` when the factorisation fails or D has a non-positive entry
-  core::Status factorize(const SparseMatrix& A) {
+  [[nodiscard]] core::Status factorize(const SparseMatrix& A) {
     n_ = 0;
     if (A.rows() != A.cols() || A.rows() == 0) return core::Status::kInvalidArgument;
     ldlt_.compute(A);
@@ -322,14 +322,14 @@ class EigenLdlt {
   }
 
   /// x ← A⁻¹·x, allocation-free.
-  core::Status solveInPlace(Eigen::VectorXd& x) noexcept {
+  [[nodiscard]] core::Status solveInPlace(Eigen::VectorXd& x) noexcept {
     const core::Status s = forwardInPlace(x);
     if (s != core::Status::kOk) return s;
     x.array() *= dinv_.array();
     return backwardInPlace(x);
   }
   /// x ← L⁻¹·P·x (A = Pᵀ·L·D·Lᵀ·P), the result in the permuted order; allocation-free.
-  core::Status forwardInPlace(Eigen::VectorXd& x) noexcept {
+  [[nodiscard]] core::Status forwardInPlace(Eigen::VectorXd& x) noexcept {
     if (n_ == 0 || x.size() != n_) return core::Status::kNotReady;
     const auto& P = ldlt_.permutationP().indices();
     for (int i = 0; i < n_; ++i) work_(P(i)) = x(i);
@@ -338,7 +338,7 @@ class EigenLdlt {
     return core::Status::kOk;
   }
   /// x ← Pᵀ·L⁻ᵀ·x (x in the permuted order on entry); allocation-free.
-  core::Status backwardInPlace(Eigen::VectorXd& x) noexcept {
+  [[nodiscard]] core::Status backwardInPlace(Eigen::VectorXd& x) noexcept {
     if (n_ == 0 || x.size() != n_) return core::Status::kNotReady;
     const auto& P = ldlt_.permutationP().indices();
     work_ = x;
@@ -349,7 +349,7 @@ class EigenLdlt {
   /// D⁻¹ (n, permuted order).
   [[nodiscard]] const Eigen::VectorXd& inversePivots() const noexcept { return dinv_; }
   /// X ← A⁻¹·X column by column (setup-time).
-  core::Status solveInPlace(Eigen::MatrixXd& X) {
+  [[nodiscard]] core::Status solveInPlace(Eigen::MatrixXd& X) {
     if (n_ == 0 || X.rows() != n_) return core::Status::kNotReady;
     column_.resize(n_);
     for (Eigen::Index c = 0; c < X.cols(); ++c) {

@@ -76,7 +76,9 @@ class XfemBody {
       : options_(options), assembler_(mesh, options.material, options.mass),
         enrichment_(assembler_, constraintGroups(mesh.nodeCount(), fixed, contact, options.contact_groups), options.enrichment), solver_(std::make_unique<BorderedSolver<Backend>>(options.max_border)) {
     if (!(options.dt > 0.0) || !std::isfinite(options.dt)) throw InvalidInput("dt", "must be positive");
-    if (!(options.rayleigh_alpha >= 0.0) || !(options.rayleigh_beta >= 0.0)) throw InvalidInput("rayleigh", "damping must be non-negative");
+    if (!(options.rayleigh_alpha >= 0.0) || !(options.rayleigh_beta >= 0.0) || !std::isfinite(options.rayleigh_alpha) ||
+        !std::isfinite(options.rayleigh_beta))
+      throw InvalidInput("rayleigh", "damping must be finite and non-negative");
     if (options.max_border < 0) throw InvalidInput("max_border", "must be non-negative");
     if (!(options.background_at > 0.0 && options.background_at <= 1.0)) throw InvalidInput("background_at", "must be in (0, 1]");
     const int n = mesh.nodeCount();
@@ -95,6 +97,7 @@ class XfemBody {
         free_dofs_.push_back(d);
       }
     }
+    if (free_dofs_.empty()) throw InvalidInput("body", "has no free node: every node is fixed or in contact");
     for (int i : contact) {
       for (int k = 0; k < 3; ++k) p_dofs_.push_back(3 * i + k);
     }
@@ -151,7 +154,7 @@ class XfemBody {
   /// order of `contact`, [m]) and optional external nodal forces `f` (3n [N], may be nullptr).
   /// Updates u, u̇, ü (standard and enriched) and the contact reaction.
   /// @return `kNonFiniteInput` (state unchanged), `kSingular` if a solve failed
-  core::Status step(const Eigen::VectorXd& u_contact, const Eigen::VectorXd* f = nullptr) noexcept {
+  [[nodiscard]] core::Status step(const Eigen::VectorXd& u_contact, const Eigen::VectorXd* f = nullptr) noexcept {
     if (u_contact.size() != up_.size()) return core::Status::kInvalidArgument;
     if (!core::allFinite(u_contact) || (f != nullptr && (f->size() != u_.size() || !core::allFinite(*f)))) {
       return core::Status::kNonFiniteInput;
@@ -223,7 +226,7 @@ class XfemBody {
   /// noexcept, allocation-free.
   /// @param u_contact 3c contact displacement [m]
   /// @param[out] f 3c reaction [N] (force the tool applies to the body); untouched unless `kOk`
-  core::Status contactForce(const Eigen::VectorXd& u_contact, Eigen::VectorXd& f) const noexcept {
+  [[nodiscard]] core::Status contactForce(const Eigen::VectorXd& u_contact, Eigen::VectorXd& f) const noexcept {
     if (u_contact.size() != up_.size() || f.size() != up_.size()) return core::Status::kInvalidArgument;
     if (!core::allFinite(u_contact)) return core::Status::kNonFiniteInput;
     for (Eigen::Index a = 0; a < f.size(); ++a) {
@@ -513,7 +516,7 @@ class XfemBody {
 
   // Factors B into `solver` and sets W ← B⁻¹·W (W = G on entry). Touches nothing else: it runs on the
   // background thread too.
-  static core::Status factorSystem(BorderedSolver<Backend>& solver, const SparseMatrix& B, Eigen::MatrixXd& W) {
+  [[nodiscard]] static core::Status factorSystem(BorderedSolver<Backend>& solver, const SparseMatrix& B, Eigen::MatrixXd& W) {
     const core::Status s = solver.factorBase(B);
     if (s != core::Status::kOk || W.cols() == 0) return s;
     return solver.base().solveInPlace(W);
@@ -564,7 +567,7 @@ class XfemBody {
     return all;
   }
 
-  core::Status setBorder(const std::vector<int>& dirty) {
+  [[nodiscard]] core::Status setBorder(const std::vector<int>& dirty) {
     const int nf = static_cast<int>(free_dofs_.size()), na = 3 * absorbed_nodes_;
     const int m = static_cast<int>(ua_.size()), mb = m - na;
     std::vector<Eigen::Triplet<double>> trip;

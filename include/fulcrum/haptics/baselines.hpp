@@ -26,7 +26,7 @@ class RawFeedback {
   /// @param stamp the echoed command stamp
   /// @param f measured force [N]
   /// @return `kNonFiniteInput`, or `kStale` for one older than the newest (ignored)
-  core::Status measurement(std::uint64_t stamp, const Vector& f) noexcept {
+  [[nodiscard]] core::Status measurement(std::uint64_t stamp, const Vector& f) noexcept {
     if (!f.allFinite()) return core::Status::kNonFiniteInput;
     if (seen_ && stamp <= stamp_) return core::Status::kStale;
     stamp_ = stamp;
@@ -62,7 +62,7 @@ class LowPassFeedback {
   /// @param stamp the echoed command stamp
   /// @param f measured force [N]
   /// @return `kNonFiniteInput`, or `kStale` for one older than the newest (ignored)
-  core::Status measurement(std::uint64_t stamp, const Vector& f) noexcept { return raw_.measurement(stamp, f); }
+  [[nodiscard]] core::Status measurement(std::uint64_t stamp, const Vector& f) noexcept { return raw_.measurement(stamp, f); }
   /// One haptic cycle: advances the filter and returns the force to display [N].
   const Vector& step() noexcept {
     y_ += alpha_ * (raw_.output() - y_);
@@ -100,7 +100,7 @@ class WaveVariables {
   /// @param[out] force force to display [N]
   /// @param[out] u_wave wave to send to the slave
   /// @return `kNonFiniteInput` (outputs untouched)
-  core::Status master(const Vector& x_dot, const Vector& v_wave, Vector& force, Vector& u_wave) const noexcept {
+  [[nodiscard]] core::Status master(const Vector& x_dot, const Vector& v_wave, Vector& force, Vector& u_wave) const noexcept {
     if (!x_dot.allFinite() || !v_wave.allFinite()) return core::Status::kNonFiniteInput;
     force = b_ * x_dot - s_ * v_wave;
     u_wave = s_ * x_dot - v_wave;
@@ -113,7 +113,7 @@ class WaveVariables {
   /// @param[out] x_dot velocity command for the slave [m/s]
   /// @param[out] v_wave wave to return
   /// @return `kNonFiniteInput` (outputs untouched)
-  core::Status slave(const Vector& u_wave, const Vector& force, Vector& x_dot, Vector& v_wave) const noexcept {
+  [[nodiscard]] core::Status slave(const Vector& u_wave, const Vector& force, Vector& x_dot, Vector& v_wave) const noexcept {
     if (!u_wave.allFinite() || !force.allFinite()) return core::Status::kNonFiniteInput;
     x_dot = (s_ * u_wave - force) / b_;
     v_wave = u_wave - (2.0 / s_) * force;

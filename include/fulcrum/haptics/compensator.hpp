@@ -77,7 +77,7 @@ class DelayCompensator {
   /// @param command the master's command
   /// @param[out] displayed model(command) + correction [N]; untouched unless `kOk`
   /// @return `kInvalidArgument` for a stamp not above the last one, the model's status if it fails
-  core::Status command(std::uint64_t stamp, const Command& command, Force& displayed) noexcept {
+  [[nodiscard]] core::Status command(std::uint64_t stamp, const Command& command, Force& displayed) noexcept {
     if (count_ > 0 && stamp <= newest_) return core::Status::kInvalidArgument;
     Force f;
     const core::Status s = model_.predict(command, f);
@@ -104,7 +104,7 @@ class DelayCompensator {
   /// @return `kNonFiniteInput` (ignored), `kInvalidArgument` for a stamp never issued (from the
   ///         future), `kStale` for a stamp older than the newest matched one or no longer in the
   ///         history (ignored: reordered or too late); `kOk` when it set the correction's target
-  core::Status measurement(std::uint64_t stamp, const Force& measured) noexcept {
+  [[nodiscard]] core::Status measurement(std::uint64_t stamp, const Force& measured) noexcept {
     if (!measured.allFinite()) return core::Status::kNonFiniteInput;
     if (count_ == 0 || stamp > newest_) return core::Status::kInvalidArgument;
     if (matched_any_ && stamp <= matched_) return core::Status::kStale;

@@ -112,7 +112,7 @@ class IncisionForcePredictor {
   /// @param blade position and velocity [m, m/s]
   /// @param[out] force force on the blade [N]; untouched unless `kOk`
   /// @return `kNonFiniteInput` (stage unchanged)
-  core::Status predict(const BladeState& blade, Force& force) noexcept {
+  [[nodiscard]] core::Status predict(const BladeState& blade, Force& force) noexcept {
     if (!blade.position.allFinite() || !blade.velocity.allFinite()) return core::Status::kNonFiniteInput;
     const Eigen::Vector3d& n = params_.normal;
     const double depth = (params_.surface_point - blade.position).dot(n);
@@ -175,7 +175,7 @@ class IncisionForcePredictor {
   /// @param k 3×3 [N/m]
   /// @return `kInvalidArgument` (nothing changed) unless finite, symmetric (1e-9 relative) and
   ///         positive semi-definite
-  core::Status setContactStiffness(const Eigen::Matrix3d& k) noexcept {
+  [[nodiscard]] core::Status setContactStiffness(const Eigen::Matrix3d& k) noexcept {
     if (!k.allFinite()) return core::Status::kInvalidArgument;
     const double scale = k.cwiseAbs().maxCoeff();
     if ((k - k.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale) return core::Status::kInvalidArgument;
@@ -193,7 +193,7 @@ class IncisionForcePredictor {
   }
   /// Loop-safe update of eq. (23)'s parameters (e.g. from `RecursiveIncisionIdentifier`).
   /// @return `kInvalidArgument` (nothing changed) for non-finite or negative ε, τ
-  core::Status setCuttingParams(const IncisionForceParams<double>& p) noexcept {
+  [[nodiscard]] core::Status setCuttingParams(const IncisionForceParams<double>& p) noexcept {
     if (!std::isfinite(p.stiffness) || !(p.stiffness >= 0.0) || !std::isfinite(p.friction) ||
         !(p.friction >= 0.0) || !std::isfinite(p.weight)) {
       return core::Status::kInvalidArgument;

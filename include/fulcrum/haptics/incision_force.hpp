@@ -66,7 +66,7 @@ class IncisionForceModel {
   /// @param r_dot its speed [m/s]
   /// @param[out] f force [N]; untouched unless `kOk`
   /// @return `kNonFiniteInput` for a non-finite r or ṙ (or a result that overflows)
-  core::Status force(Scalar r, Scalar r_dot, Scalar& f) const noexcept {
+  [[nodiscard]] core::Status force(Scalar r, Scalar r_dot, Scalar& f) const noexcept {
     if (!std::isfinite(r) || !std::isfinite(r_dot)) return core::Status::kNonFiniteInput;
     const Scalar value = incisionRegressor(r, r_dot, r0_).dot(params_.vector());
     if (!std::isfinite(value)) return core::Status::kNonFiniteInput;
@@ -211,7 +211,7 @@ class RecursiveIncisionIdentifier {
   /// @param r_dot its speed [m/s]
   /// @param f measured force along the cut [N]
   /// @return `kNonFiniteInput` for a non-finite sample (nothing changes)
-  core::Status update(Scalar r, Scalar r_dot, Scalar f) noexcept {
+  [[nodiscard]] core::Status update(Scalar r, Scalar r_dot, Scalar f) noexcept {
     if (!std::isfinite(r) || !std::isfinite(r_dot) || !std::isfinite(f)) return core::Status::kNonFiniteInput;
     const Vector3 phi = incisionRegressor(r, r_dot, r0_).cwiseQuotient(scale_);
     const Vector3 Pphi = P_ * phi;

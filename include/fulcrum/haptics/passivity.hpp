@@ -52,7 +52,7 @@ class PassivityController {
   /// @param[out] out the force to display [N]; untouched unless `kOk`
   /// @return `kNonFiniteInput` for non-finite input (state unchanged); `kThresholdReached` when the
   ///         damper was capped and the step stays active (out is still the capped, safest force)
-  core::Status filter(const Vector& f, const Vector& v, Vector& out) noexcept {
+  [[nodiscard]] core::Status filter(const Vector& f, const Vector& v, Vector& out) noexcept {
     if (!f.allFinite() || !v.allFinite()) return core::Status::kNonFiniteInput;
     const double dt = options_.period;
     double energy = (energy_ > 0.0 ? leak_ * energy_ : energy_) - f.dot(v) * dt;  // the observer, before the damper

@@ -1,7 +1,7 @@
 /// @file
 /// The system configuration file (`"format": "fulcrum-system"`, version 1): reads and writes a
-/// `kinematics::SystemConfig` as JSON through `JsonDocument` — one pose schema (`position` [m],
-/// `rpy_deg` = `core::fromRollPitchYaw` in degrees), robots by name or by every number, errors at
+/// `kinematics::SystemConfig` as JSON through `JsonDocument` — poses in the one schema of
+/// `pose_json.hpp` (written as `position` [m] and `rpy_deg`), robots by name or by every number, errors at
 /// `file:line:column: path`. Setup code; format in docs/io.md.
 #pragma once
 
@@ -19,6 +19,7 @@
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/rotation.hpp"
 #include "fulcrum/io/json.hpp"
+#include "fulcrum/io/pose_json.hpp"
 #include "fulcrum/kinematics/arm.hpp"
 #include "fulcrum/kinematics/robots.hpp"
 #include "fulcrum/kinematics/system_config.hpp"
@@ -27,25 +28,10 @@ namespace fulcrum::io {
 
 namespace detail::system_file {
 
-inline Eigen::Vector3d vector3(const JsonDocument& doc, const Json& j, const std::string& path) {
-  if (!j.is_array() || j.size() != 3) doc.fail(j, path, "expected an array of 3 numbers");
-  return {doc.number(j[0], path + "[0]"), doc.number(j[1], path + "[1]"), doc.number(j[2], path + "[2]")};
-}
-
 inline double numberOr(const JsonDocument& doc, const Json& j, const char* key, double fallback,
                        const std::string& path) {
   const Json* v = JsonDocument::find(j, key);
   return v == nullptr ? fallback : doc.number(*v, path + "." + key);
-}
-
-inline core::Isometry3<double> pose(const JsonDocument& doc, const Json& j, const std::string& path) {
-  core::Isometry3<double> T = core::Isometry3<double>::Identity();
-  T.translation() = vector3(doc, doc.at(j, "position", path), path + ".position");
-  if (const Json* rpy_deg = JsonDocument::find(j, "rpy_deg")) {
-    const Eigen::Vector3d rpy = vector3(doc, *rpy_deg, path + ".rpy_deg") * (std::numbers::pi / 180.0);
-    T.linear() = core::fromRollPitchYaw(rpy.x(), rpy.y(), rpy.z());
-  }
-  return T;
 }
 
 inline kinematics::JointVector<double> vector6(const JsonDocument& doc, const Json& j, const std::string& path) {
@@ -106,12 +92,6 @@ inline nlohmann::json robotJson(const kinematics::RobotModel& m) {
           {"provenance", m.provenance}};
 }
 
-inline nlohmann::json poseJson(const core::Isometry3<double>& T) {
-  const Eigen::Vector3d rpy = core::toRollPitchYaw(T.linear()) * (180.0 / std::numbers::pi);
-  const Eigen::Vector3d t = T.translation();
-  return {{"position", {t.x(), t.y(), t.z()}}, {"rpy_deg", {rpy.x(), rpy.y(), rpy.z()}}};
-}
-
 }  // namespace detail::system_file
 
 /// Reads a system configuration from JSON text (format in docs/io.md).
@@ -159,9 +139,9 @@ inline kinematics::SystemConfig parseSystemConfig(const std::string& text, const
     } else {
       doc.fail(tool, path + ".tool", "expected \"instrument\" or \"endoscope\"");
     }
-    arm.T_world_base = detail::system_file::pose(doc, doc.at(a, "base", path), path + ".base");
+    arm.T_world_base = readPose(doc, doc.at(a, "base", path), path + ".base");
     if (const Json* mount = JsonDocument::find(a, "mount")) {
-      arm.T_flange_mount = detail::system_file::pose(doc, *mount, path + ".mount");
+      arm.T_flange_mount = readPose(doc, *mount, path + ".mount");
     }
     if (const Json* ins = JsonDocument::find(a, "instrument")) {
       const std::string ip = path + ".instrument";
@@ -172,11 +152,11 @@ inline kinematics::SystemConfig parseSystemConfig(const std::string& text, const
     }
     const Json& tr = doc.at(a, "trocar", path);
     const std::string tp = path + ".trocar";
-    arm.trocar.p_world_fulcrum = detail::system_file::vector3(doc, doc.at(tr, "fulcrum", tp), tp + ".fulcrum");
+    arm.trocar.p_world_fulcrum = readVector3(doc, doc.at(tr, "fulcrum", tp), tp + ".fulcrum");
     arm.trocar.min_depth = detail::system_file::numberOr(doc, tr, "min_depth", arm.trocar.min_depth, tp);
     arm.trocar.min_outside = detail::system_file::numberOr(doc, tr, "min_outside", arm.trocar.min_outside, tp);
     if (const Json* axis = JsonDocument::find(tr, "axis")) {
-      const Eigen::Vector3d v = detail::system_file::vector3(doc, *axis, tp + ".axis");
+      const Eigen::Vector3d v = readVector3(doc, *axis, tp + ".axis");
       if (!(std::abs(v.norm() - 1.0) <= 1e-9)) doc.fail(*axis, tp + ".axis", "must be a unit vector");
       // Unit to rounding: taken as written, so that a written file reads back bit for bit.
       arm.port_axis = std::abs(v.norm() - 1.0) <= 4 * std::numeric_limits<double>::epsilon() ? v : v.normalized();
@@ -227,8 +207,8 @@ inline std::string toJson(const kinematics::SystemConfig& config) {
         {"robot", detail::system_file::robotJson(a.robot)},
         {"home", detail::system_file::array6(a.home.robot)},
         {"tool", a.tool == kinematics::ToolKind::kEndoscope ? "endoscope" : "instrument"},
-        {"base", detail::system_file::poseJson(a.T_world_base)},
-        {"mount", detail::system_file::poseJson(a.T_flange_mount)},
+        {"base", poseJson(a.T_world_base, PoseRotation::kRollPitchYawDegrees)},
+        {"mount", poseJson(a.T_flange_mount, PoseRotation::kRollPitchYawDegrees)},
         {"trocar", {{"fulcrum", {f.x(), f.y(), f.z()}}, {"min_depth", a.trocar.min_depth},
                     {"min_outside", a.trocar.min_outside},
                     {"axis", {a.port_axis.x(), a.port_axis.y(), a.port_axis.z()}}}}};

@@ -267,7 +267,7 @@ class Arm {
  private:
   enum class BranchChoice { kNearestSeed, kWidestMargin };
 
-  Status solveWith(BranchChoice choice, const Isometry3<Scalar>& T_world_tip, Scalar jaw, const ArmJoints<Scalar>& seed,
+  [[nodiscard]] Status solveWith(BranchChoice choice, const Isometry3<Scalar>& T_world_tip, Scalar jaw, const ArmJoints<Scalar>& seed,
                    ArmJoints<Scalar>& out, ArmSolveInfo<Scalar>* info) const noexcept {
     if (!core::allFinite(jaw) || !core::allFinite(seed.robot, seed.instrument)) return Status::kNonFiniteInput;
     RcmSolution<Scalar> rcm;
@@ -305,7 +305,7 @@ class Arm {
   }
 
   // Flange target for a given instrument roll, then OPW inverse and branch choice.
-  Status solveRobot(BranchChoice choice, const RcmSolution<Scalar>& rcm, Scalar roll, const JointVector<Scalar>& seed,
+  [[nodiscard]] Status solveRobot(BranchChoice choice, const RcmSolution<Scalar>& rcm, Scalar roll, const JointVector<Scalar>& seed,
                     OpwSolutions<Scalar>& branches, JointVector<Scalar>& q, int& branch) const noexcept {
     using std::cos;
     using std::sin;
@@ -352,7 +352,7 @@ class Arm {
     return shaft;
   }
 
-  Status mountAndInstrument(const ArmJoints<Scalar>& q, Isometry3<Scalar>& T_world_mount,
+  [[nodiscard]] Status mountAndInstrument(const ArmJoints<Scalar>& q, Isometry3<Scalar>& T_world_mount,
                             InstrumentFrames<Scalar>& fr) const noexcept {
     Status s = mountPose(q, T_world_mount);
     if (s != Status::kOk) return s;

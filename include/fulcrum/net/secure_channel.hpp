@@ -80,7 +80,7 @@ class PacketSealer {
   /// @param capacity its size
   /// @param[out] written bytes written (`PacketLayout::sealedSize(size)`)
   /// @return `kCapacityExceeded` for a too small buffer or an exhausted sequence (nothing written)
-  core::Status seal(std::uint8_t kind, const std::uint8_t* payload, std::size_t size, std::uint8_t* out,
+  [[nodiscard]] core::Status seal(std::uint8_t kind, const std::uint8_t* payload, std::size_t size, std::uint8_t* out,
                     std::size_t capacity, std::size_t& written) noexcept {
     const std::size_t total = PacketLayout::sealedSize(size);
     if (capacity < total || sequence_ == ~std::uint64_t{0}) return core::Status::kCapacityExceeded;
@@ -153,7 +153,7 @@ class PacketOpener {
   /// @return `kMalformed`, `kAuthenticationFailed`, `kReplayed` (duplicate or older than the window),
   ///         `kCapacityExceeded` (payload buffer too small, or larger than `kMaxPayload`); outputs
   ///         (payload included) untouched unless `kOk`
-  core::Status open(const std::uint8_t* packet, std::size_t size, std::uint8_t* payload, std::size_t capacity,
+  [[nodiscard]] core::Status open(const std::uint8_t* packet, std::size_t size, std::uint8_t* payload, std::size_t capacity,
                     std::size_t& written, std::uint8_t& kind, std::uint64_t& sequence) noexcept {
     if (size < PacketLayout::sealedSize(0) || packet[0] != PacketLayout::kMagic ||
         packet[1] != PacketLayout::kVersion || packet[2] != static_cast<std::uint8_t>(direction_)) {

@@ -70,7 +70,7 @@ struct Wire<CommandMessage> {
   /// @param in kSize bytes
   /// @param[out] m message; untouched unless `kOk`
   /// @return `kMalformed` (unknown flag bits), `kNonFiniteInput`
-  static core::Status decode(const std::uint8_t* in, CommandMessage& m) noexcept {
+  [[nodiscard]] static core::Status decode(const std::uint8_t* in, CommandMessage& m) noexcept {
     CommandMessage c;
     c.stamp = core::wire::getU64(in);
     c.time = core::wire::getF64(in + 8);
@@ -106,7 +106,7 @@ struct Wire<ReportMessage> {
   /// @param in kSize bytes
   /// @param[out] m message; untouched unless `kOk`
   /// @return `kMalformed` (unknown state or flag), `kNonFiniteInput`
-  static core::Status decode(const std::uint8_t* in, ReportMessage& m) noexcept {
+  [[nodiscard]] static core::Status decode(const std::uint8_t* in, ReportMessage& m) noexcept {
     ReportMessage r;
     r.echo = core::wire::getU64(in);
     r.time = core::wire::getF64(in + 8);
@@ -167,7 +167,7 @@ class LinkEndpoint {
   /// @param capacity its size
   /// @param[out] written bytes to send
   /// @return `kCapacityExceeded`
-  core::Status send(const Out& m, std::uint8_t* out, std::size_t capacity, std::size_t& written) noexcept {
+  [[nodiscard]] core::Status send(const Out& m, std::uint8_t* out, std::size_t capacity, std::size_t& written) noexcept {
     std::array<std::uint8_t, Wire<Out>::kSize> plain{};
     Wire<Out>::encode(m, plain.data());
     return sealer_.seal(static_cast<std::uint8_t>(Wire<Out>::kKind), plain.data(), plain.size(), out,
@@ -182,7 +182,7 @@ class LinkEndpoint {
   /// @return the opener's rejections, `kMalformed` (wrong kind or size, bad content), `kNonFiniteInput`
   ///         (non-finite content, or a non-finite `now`: then nothing is opened or counted),
   ///         `kStale` (older than max_age), `kInvalidArgument` (from the future)
-  core::Status receive(const std::uint8_t* packet, std::size_t size, double now, In& m) noexcept {
+  [[nodiscard]] core::Status receive(const std::uint8_t* packet, std::size_t size, double now, In& m) noexcept {
     // A clock that is not finite makes both freshness comparisons false: refused before the
     // packet is opened, so its sequence number is not spent either.
     if (!std::isfinite(now)) return core::Status::kNonFiniteInput;

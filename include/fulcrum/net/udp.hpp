@@ -55,7 +55,7 @@ class UdpSocket {
   /// @param size their number
   /// @param port destination port
   /// @return `kLinkLost` if the kernel refused it (buffer full, no route)
-  core::Status sendTo(const std::uint8_t* data, std::size_t size, std::uint16_t port) noexcept {
+  [[nodiscard]] core::Status sendTo(const std::uint8_t* data, std::size_t size, std::uint16_t port) noexcept {
     const sockaddr_in a = loopback(port);
     const ssize_t n = ::sendto(fd_, data, size, 0, reinterpret_cast<const sockaddr*>(&a), sizeof a);
     return n == static_cast<ssize_t>(size) ? core::Status::kOk : core::Status::kLinkLost;
@@ -65,7 +65,7 @@ class UdpSocket {
   /// @param size their number
   /// @param to destination
   /// @return `kLinkLost` if the kernel refused it
-  core::Status sendTo(const std::uint8_t* data, std::size_t size, const sockaddr_in& to) noexcept {
+  [[nodiscard]] core::Status sendTo(const std::uint8_t* data, std::size_t size, const sockaddr_in& to) noexcept {
     const ssize_t n = ::sendto(fd_, data, size, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
     return n == static_cast<ssize_t>(size) ? core::Status::kOk : core::Status::kLinkLost;
   }
@@ -89,7 +89,7 @@ class UdpSocket {
   /// @param[out] size bytes received
   /// @param[out] from_port the sender's port (optional)
   /// @return `kNotReady` when nothing is waiting
-  core::Status receive(std::uint8_t* out, std::size_t capacity, std::size_t& size,
+  [[nodiscard]] core::Status receive(std::uint8_t* out, std::size_t capacity, std::size_t& size,
                        std::uint16_t* from_port = nullptr) noexcept {
     sockaddr_in a{};
     socklen_t len = sizeof a;

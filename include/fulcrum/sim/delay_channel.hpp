@@ -101,7 +101,7 @@ class DelayChannel {
   /// @param now send time [s]
   /// @return `kNonFiniteInput` for a non-finite time, `kCapacityExceeded` when the channel is full
   ///         (the packet is dropped and counted); a packet lost by the model is `kOk` (as on a network)
-  core::Status send(const Packet& packet, double now) noexcept {
+  [[nodiscard]] core::Status send(const Packet& packet, double now) noexcept {
     if (!std::isfinite(now)) return core::Status::kNonFiniteInput;
     ++stats_.sent;
     // Draw every random number for this packet whether or not it is used, so the impairments of one
@@ -178,7 +178,7 @@ class DelayChannel {
 
   double uniform() noexcept { return static_cast<double>(rng_() >> 11) * 0x1.0p-53; }  // [0, 1), 53 bits
 
-  core::Status push(const Packet& packet, double arrival) noexcept {
+  [[nodiscard]] core::Status push(const Packet& packet, double arrival) noexcept {
     if (heap_.size() >= options_.capacity) {
       ++stats_.overflowed;
       return core::Status::kCapacityExceeded;

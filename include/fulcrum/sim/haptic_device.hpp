@@ -55,14 +55,14 @@ class SimulatedHapticDevice {
   /// The current state.
   /// @param[out] s the state
   /// @return `kOk`
-  Status read(drivers::HapticState& s) noexcept {
+  [[nodiscard]] Status read(drivers::HapticState& s) noexcept {
     s = state_;
     return Status::kOk;
   }
   /// Sets the force the device renders from now on (limited as a PHANToM's).
   /// @param f force on the operator's hand [N]
   /// @return as `drivers::ForceLimiter::limit`
-  Status command(const Eigen::Vector3d& f) noexcept { return limiter_.limit(f, force_); }
+  [[nodiscard]] Status command(const Eigen::Vector3d& f) noexcept { return limiter_.limit(f, force_); }
   /// Servo rate [Hz].
   [[nodiscard]] double servoRate() const noexcept { return rate_; }
   /// Advances the hand by dt.

@@ -134,7 +134,7 @@ class ServoScene {
   /// The instrument's joints with the wrist straight and the tip at `p_world`, from the instrument
   /// arm's home (`Arm::solveStart`), or from `seed` when given (`Arm::solve`).
   /// @return the solver's status (`Trocar::straightTip`'s for a tip at the fulcrum)
-  Status solveStraight(const Vector3d& p_world, kinematics::ArmJoints<double>& q,
+  [[nodiscard]] Status solveStraight(const Vector3d& p_world, kinematics::ArmJoints<double>& q,
                        const kinematics::ArmJoints<double>* seed = nullptr) const {
     Isometry3d T;
     if (const Status s = instrument_.trocar().straightTip(p_world, T); s != Status::kOk) return s;
@@ -166,7 +166,7 @@ Isometry3d randomPerturbation(Rng& rng, double angle, double offset) {
 /// The robot of an ideal simulation: it is where it was commanded.
 struct IdealServoRobot {
   /// Leaves the commanded joints as they are. @return `kOk`
-  Status operator()(kinematics::ArmJoints<double>& /*q*/) const { return Status::kOk; }
+  [[nodiscard]] Status operator()(kinematics::ArmJoints<double>& /*q*/) const { return Status::kOk; }
 };
 
 /// One servo run from a start tip position to a target (both in the world, the start with the wrist

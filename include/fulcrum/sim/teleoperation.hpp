@@ -189,7 +189,7 @@ class KelvinVoigtModel {
   [[nodiscard]] double surfaceRate(double t) const noexcept {
     return amplitude_ * omega_ * std::cos(omega_ * t);
   }
-  core::Status predict(const Command& c, Force& f) noexcept {
+  [[nodiscard]] core::Status predict(const Command& c, Force& f) noexcept {
     const double d = c.x - surface(c.t);
     f(0) = d > 0.0 ? std::max(0.0, theta_(0) * d + theta_(1) * (c.v - surfaceRate(c.t))) : 0.0;
     return core::Status::kOk;
@@ -222,7 +222,7 @@ class AxialIncisionModel {
   using Command = TeleopCommand;
   using Force = Eigen::Matrix<double, 1, 1>;
   explicit AxialIncisionModel(const haptics::IncisionPredictorParams& p) : predictor_(p) {}
-  core::Status predict(const Command& c, Force& f) noexcept {
+  [[nodiscard]] core::Status predict(const Command& c, Force& f) noexcept {
     haptics::BladeState b;
     b.position = Eigen::Vector3d(0.0, 0.0, -c.x);
     b.velocity = Eigen::Vector3d(0.0, 0.0, -c.v);
@@ -246,7 +246,7 @@ class TeleopModel {
       : kv_(kv), incision_(haptics::IncisionPredictorParams{}), is_incision_(false) {}
   explicit TeleopModel(const haptics::IncisionPredictorParams& p)
       : kv_(0, 0, 0, 1), incision_(p), is_incision_(true) {}
-  core::Status predict(const Command& c, Force& f) noexcept {
+  [[nodiscard]] core::Status predict(const Command& c, Force& f) noexcept {
     return is_incision_ ? incision_.predict(c, f) : kv_.predict(c, f);
   }
   void adapt(double x, double v, double t, double f) noexcept {

@@ -35,7 +35,7 @@ class SimulatedWristServos {
   /// @param actuators commanded motor positions [rad]
   /// @param load external joint torques [N·m]
   /// @return `kNonFiniteInput` (nothing moves)
-  Status step(const drivers::Vector4& actuators, const drivers::Vector4& load = drivers::Vector4::Zero()) noexcept {
+  [[nodiscard]] Status step(const drivers::Vector4& actuators, const drivers::Vector4& load = drivers::Vector4::Zero()) noexcept {
     if (!core::allFinite(actuators) || !core::allFinite(load)) return Status::kNonFiniteInput;
     const double dt = 1.0 / o_.rate;
     const drivers::Vector4 v =

@@ -27,6 +27,7 @@
 #include "fulcrum/core/report.hpp"
 #include "fulcrum/io/demonstration.hpp"
 #include "fulcrum/io/json.hpp"
+#include "fulcrum/io/pose_json.hpp"
 #include "fulcrum/skill/extraction.hpp"
 #include "fulcrum/skill/segmenter.hpp"
 #include "fulcrum/task/task.hpp"
@@ -144,9 +145,6 @@ inline nlohmann::json mat(const Eigen::Matrix3d& m) {
     for (int c = 0; c < 3; ++c) j.push_back(m(r, c));
   return j;
 }
-inline nlohmann::json pose(const Eigen::Isometry3d& T) {
-  return {{"R", mat(T.linear())}, {"p", vec(T.translation())}};
-}
 
 /// Reads KB fields with errors that name the file, the position and the field's path.
 class KbReader {
@@ -174,16 +172,7 @@ class KbReader {
       m(k / 3, k % 3) = number(j[static_cast<std::size_t>(k)], path + "[" + std::to_string(k) + "]");
     return m;
   }
-  Eigen::Isometry3d pose(const io::Json& j, const std::string& path) const {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    const io::Json& R = at(j, "R", path);
-    T.linear() = mat(R, path + ".R");
-    T.translation() = vec(at(j, "p", path), path + ".p");
-    if (!((T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-6) ||
-        !(T.linear().determinant() > 0.0))
-      fail(R, path + ".R", "is not a rotation");
-    return T;
-  }
+  Eigen::Isometry3d pose(const io::Json& j, const std::string& path) const { return io::readPose(doc_, j, path); }
 
  private:
   const io::JsonDocument& doc_;
@@ -221,8 +210,8 @@ class KbReader {
                         {"kind", task::toString(p.kind)},
                         {"duration", p.duration},
                         {"gripper", p.gripper_closed ? "closed" : "open"},
-                        {"start", detail::pose(p.start)},
-                        {"end", detail::pose(p.end)},
+                        {"start", io::poseJson(p.start, io::PoseRotation::kMatrix)},
+                        {"end", io::poseJson(p.end, io::PoseRotation::kMatrix)},
                         {"fit_rms", p.fit_rms}};
     if (p.kind == task::TaskletKind::kPlanar) {
       nlohmann::json w = nlohmann::json::array();

@@ -155,7 +155,8 @@ class Task {
     return s;
   }
 
-  /// Everything wrong with the task definition, apart from temporal consistency (see `plan`):
+  /// Everything wrong with the task definition, apart from temporal consistency (see `plan`): relations
+  /// naming tasklets that do not exist (reported alone: nothing else is checked then),
   /// tasklet fields, relations on themselves, a synchronized tasklet whose reference is missing or
   /// itself synchronized (eq. 6), and eq. (1): some tasklet's pre-condition holds initially, some
   /// tasklet's post-condition holds at the end, and the transitions chain — tasklets are applied in
@@ -163,6 +164,17 @@ class Task {
   /// task's post-condition must hold at the end.
   [[nodiscard]] std::vector<Violation> validate() const {
     std::vector<Violation> v;
+    // Relations built field by field (not by `relate` or a file) may name tasklets that do not exist:
+    // nothing below may index them.
+    const auto n = static_cast<int>(tasklets.size());
+    for (std::size_t k = 0; k < relations.size(); ++k) {
+      const Relation& r = relations[k];
+      if (r.a < 0 || r.a >= n || r.b < 0 || r.b >= n)
+        v.push_back({"relation " + std::to_string(k) + " names tasklet " + std::to_string(r.a < 0 || r.a >= n ? r.a : r.b) +
+                         " of " + std::to_string(n),
+                     {name}});
+    }
+    if (!v.empty()) return v;
     if (tasklets.empty()) v.push_back({"the task has no tasklet", {name}});
     for (const Tasklet& t : tasklets) {
       if (!(t.min_duration > 0) || !(t.max_duration >= t.min_duration) || std::isnan(t.max_duration)) {

@@ -239,7 +239,7 @@ class ForceRestrictedMotion {
     }
   }
 
-  Status output(Scalar t, MotionSample<Scalar>& out) noexcept {
+  [[nodiscard]] Status output(Scalar t, MotionSample<Scalar>& out) noexcept {
     if (phase_ == Phase::kFollow) {
       current_.atParameter(current_.profile().evaluate(t - t0_), out);
       return Status::kOk;

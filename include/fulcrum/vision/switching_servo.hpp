@@ -212,14 +212,14 @@ class SwitchingServo {
   }
 
   // A zero command that restarts the continuity term from rest.
-  Status idle(ServoReason why, Status s) noexcept {
+  [[nodiscard]] Status idle(ServoReason why, Status s) noexcept {
     state_.mode = ServoMode::kIdle;
     state_.reason = why;
     offset_.setZero();
     return s;
   }
 
-  Status hold(Scalar t) noexcept {
+  [[nodiscard]] Status hold(Scalar t) noexcept {
     state_.mode = ServoMode::kHold;
     state_.reason = ServoReason::kToolLost;
     offset_.setZero();
