@@ -40,8 +40,7 @@ py::array_t<double> rows(const Eigen::VectorXd& v) {
 class Body {
  public:
   Body(const TetMesh& mesh, const std::vector<int>& fixed, const std::vector<int>& contact, const BodyOptions& options)
-      : mesh_(std::make_unique<TetMesh>(mesh)), body_(std::make_unique<XfemBody<>>(*mesh_, fixed, contact, options)),
-        contact_(static_cast<Eigen::Index>(3 * contact.size())) {}
+      : mesh_(std::make_unique<TetMesh>(mesh)), body_(std::make_unique<XfemBody<>>(*mesh_, fixed, contact, options)) {}
 
   Status step(const py::handle& u_contact, const py::handle& f) {
     const Eigen::VectorXd u = contactVector(u_contact);
@@ -50,7 +49,7 @@ class Body {
     return body_->step(u, &force);
   }
   py::array_t<double> contactForce(const py::handle& u_contact) const {
-    Eigen::VectorXd f(contact_);
+    Eigen::VectorXd f(body_->reaction().size());
     check(body_->contactForce(contactVector(u_contact), f), "contact_force");
     return rows(f);
   }
@@ -70,7 +69,7 @@ class Body {
 
  private:
   Eigen::VectorXd contactVector(const py::handle& obj) const {
-    return vectorX(forceRows(obj), "u_contact", contact_);
+    return vectorX(forceRows(obj), "u_contact", body_->reaction().size());  // 3 per contact node
   }
   /// (k, 3) rows or a flat 3k vector, flattened.
   static py::object forceRows(const py::handle& obj) {
@@ -81,7 +80,6 @@ class Body {
 
   std::unique_ptr<TetMesh> mesh_;
   std::unique_ptr<XfemBody<>> body_;
-  Eigen::Index contact_;
 };
 
 }  // namespace

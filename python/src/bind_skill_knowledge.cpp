@@ -37,8 +37,8 @@ void bindSkillKnowledge(py::module_& m) {
       .def_readonly("segments", &SegmentationResult::segments)
       .def_readonly("tracks", &SegmentationResult::tracks)
       .def_readonly("events", &SegmentationResult::events);
+  // TaskAutomaton validates the task first (relations naming missing tasklets included).
   m.def("segment_task", [](const task::Task& t, const io::Demonstration& d, const SegmenterOptions& o) {
-    checkRelationIndices(t);
     return TaskAutomaton(t).run(d, o);
   }, py::arg("task"), py::arg("demo"), py::arg("options") = SegmenterOptions{},
         "Runs the task's automaton over a demonstration (one arm per track).");
@@ -92,7 +92,6 @@ void bindSkillKnowledge(py::module_& m) {
       .def_readonly("knowledge", &LearnResult::knowledge);
   m.def("learn", [](const task::Task& t, const io::Demonstration& d, const Environment& e, const std::string& anchor,
                     const SegmenterOptions& o, const GeneralKnowledge& g) {
-    checkRelationIndices(t);
     return learn(t, d, e, anchor, o, ExtractionOptions{}, g);
   }, py::arg("task"), py::arg("demo"), py::arg("environment"), py::arg("anchor") = "site",
         py::arg("segmenter") = SegmenterOptions{}, py::arg("general") = GeneralKnowledge{},

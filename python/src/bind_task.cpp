@@ -12,7 +12,8 @@ namespace fulcrum::python {
 
 namespace {
 
-// Relations built field by field in Python may name tasklets that do not exist; the C++ indexes them.
+// Relations built field by field in Python may name tasklets that do not exist; `Task::validate`
+// reports them, but the planner and `allRelations` index them unchecked.
 void checkRelation(const task::Relation& r, std::size_t tasklets, const std::string& item) {
   const auto n = static_cast<int>(tasklets);
   if (r.a < 0 || r.a >= n || r.b < 0 || r.b >= n)
@@ -80,7 +81,7 @@ void bindTask(py::module_& m) {
         checkRelation(r, t.tasklets.size(), "relation");
         return t.describe(r);
       }, py::arg("relation"), "A relation as text ('a < b').")
-      .def("validate", [](const Task& t) { checkRelationIndices(t); return t.validate(); }, "Every violation of eq. (1) and the relations' rules (empty: valid).");
+      .def("validate", &Task::validate, "Every violation of eq. (1) and the relations' rules (empty: valid).");
 
   m.def("parse_task", [](const std::string& text, const std::string& source) { return parseTask(text, source); },
         py::arg("text"), py::arg("source") = "<string>", "A task from JSON text; InvalidInput names source:line:column.");

@@ -140,7 +140,7 @@ void bindFem(py::module_& m);
 void bindHaptics(py::module_& m);
 
 /// InvalidInput naming the relation unless every relation of `t` names tasklets of `t` (a Task built
-/// field by field in Python may not; the C++ indexes them unchecked).
+/// field by field in Python may not; the planner indexes them unchecked, `Task::validate` reports them).
 void checkRelationIndices(const task::Task& t);
 
 }  // namespace fulcrum::python

@@ -182,3 +182,16 @@ def test_the_rest_of_the_skill_and_io_bindings(build_dir, synthetic, tmp_path):
     assert np.array_equal(env.obstacles[0][0], [0.0, 0.0, 0.01]) and env.obstacles[0][1] == 0.005
     with pytest.raises(fulcrum.InvalidInput):
         skill.parse_knowledge_base('{"format": "fulcrum-knowledge"}', "kb.json")
+
+
+def test_a_task_with_relations_naming_missing_tasklets_is_refused_by_the_automaton():
+    t = task.load_task(str(SOURCE_DIR / "examples/knot_tying/demonstration3.task.json"))
+    r = task.Relation()
+    r.a, r.b = 0, 99
+    t.relations = t.relations + [r]
+    with pytest.raises(fulcrum.InvalidInput, match="names tasklet 99"):
+        skill.segment_task(t, io.Demonstration())
+    env = skill.Environment()
+    env.objects = {"site": np.eye(4)}
+    with pytest.raises(fulcrum.InvalidInput, match="names tasklet 99"):
+        skill.learn(t, io.Demonstration(), env)

@@ -81,7 +81,8 @@ def test_bad_input():
     r = task.Relation()
     r.a, r.b = 0, 7  # built by hand: no such tasklet
     t.relations = t.relations + [r]
-    for call in (t.validate, lambda: task.plan(t), t.all_relations):
+    assert [v.what for v in t.validate()] == ["relation 2 names tasklet 7 of 2"]  # reported, not indexed
+    for call in (lambda: task.plan(t), t.all_relations):
         with pytest.raises(fulcrum.InvalidInput) as e:
             call()
         assert e.value.item == "relations[2]"
