@@ -4,6 +4,7 @@ function(fulcrum_add_example name)
   add_executable(${name} ${arg_SOURCES})
   list(TRANSFORM arg_MODULES PREPEND fulcrum:: OUTPUT_VARIABLE libs)
   target_link_libraries(${name} PRIVATE ${libs} fulcrum_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/common)
 endfunction()
 
 fulcrum_add_example(fulcrum-core-tour MODULES core SOURCES core_tour/main.cpp)

@@ -55,7 +55,7 @@ int main() {
       if (delay_line.popFront(arrived) != Status::kOk) return 1;
       delayed_latency = t - arrived.t;
     }
-    (void)delay_line.tryPush(sample);
+    (void)delay_line.tryPush(sample);  // kCapacityExceeded cannot happen: a full line was popped above
   }
   double total_angle = 0.0;
   if (angularDistance(q_start, q_goal, total_angle) != Status::kOk) return 1;

@@ -21,6 +21,8 @@
 #include <fulcrum/io/system_config_file.hpp>
 #include <fulcrum/kinematics.hpp>
 
+#include "expect_ok.hpp"
+
 namespace {
 
 using fulcrum::Status;
@@ -48,7 +50,7 @@ Iso tipAt(const Arm<double>& arm, const Eigen::Vector3d& dir0, double t, double 
   T_mount.translation() = arm.trocar().p_world_fulcrum - (arm.instrument().shaft_length - depth) * z;
   InstrumentFrames<double> f;
   const InstrumentJoints<double> qi(0.8 * ease, 0.4 * std::sin(2 * a), 0.4 * std::cos(a) - 0.4, 0.2);
-  (void)forward(arm.instrument(), qi, f);
+  fulcrum::examples::expectOk(forward(arm.instrument(), qi, f), "forward");
   return T_mount * f.T_mount_tip;
 }
 
@@ -129,11 +131,11 @@ int main(int argc, char** argv) {
       q = next;
       ++solved;
       double fe = 0;
-      (void)arm.fulcrumError(q, fe);
+      fulcrum::examples::expectOk(arm.fulcrumError(q, fe), "arm.fulcrumError");
       worst_fulcrum = std::max(worst_fulcrum, fe);
       if (k % 10 == 0) {
         Iso T;
-        (void)arm.forward(q, T);
+        fulcrum::examples::expectOk(arm.forward(q, T), "arm.forward");
         path << ac.name << ',' << t << ',' << T.translation().x() << ',' << T.translation().y() << ','
              << T.translation().z() << ',' << fe << '\n';
         joints << ac.name << ',' << t;
@@ -143,17 +145,17 @@ int main(int argc, char** argv) {
       }
       if (k == 0) {  // the skeleton at the start pose: robot links, then the instrument
         std::array<Eigen::Vector3d, 5> pts;
-        (void)skeleton(arm.robot(), q.robot, pts);
+        fulcrum::examples::expectOk(skeleton(arm.robot(), q.robot, pts), "skeleton");
         const char* names[] = {"base", "shoulder", "elbow", "wrist", "flange"};
         for (int p = 0; p < 5; ++p) {
           const Eigen::Vector3d w = arm.baseInWorld() * pts[p];
           skel << ac.name << ',' << names[p] << ',' << w.x() << ',' << w.y() << ',' << w.z() << '\n';
         }
         Iso T_mount, T_tip;
-        (void)arm.mountPose(q, T_mount);
-        (void)arm.forward(q, T_tip);
+        fulcrum::examples::expectOk(arm.mountPose(q, T_mount), "arm.mountPose");
+        fulcrum::examples::expectOk(arm.forward(q, T_tip), "arm.forward");
         InstrumentFrames<double> f;
-        (void)forward(arm.instrument(), q.instrument, f);
+        fulcrum::examples::expectOk(forward(arm.instrument(), q.instrument, f), "forward");
         const Eigen::Vector3d pitch = T_mount * f.p_pitch, tip = T_tip.translation();
         const Eigen::Vector3d fulcrum = arm.trocar().p_world_fulcrum;
         skel << ac.name << ",pitch," << pitch.x() << ',' << pitch.y() << ',' << pitch.z() << '\n';

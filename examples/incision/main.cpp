@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
         if (x < hi.x() - 0.1 * (hi.x() - lo.x())) {
           blade.addBladeSegment(Eigen::Vector3d(x, y, hi.z() - depth), Eigen::Vector3d(x, y, hi.z() + 0.01));
           const auto t0 = std::chrono::steady_clock::now();
-          (void)body.cut(blade);
+          (void)body.cut(blade);  // what the cut enriched: the example reports the body, not the change
           cut_ms = msSince(t0);
           cut_total += cut_ms;
           ++cut_events;

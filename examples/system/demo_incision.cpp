@@ -16,6 +16,7 @@
 #include <fulcrum/sim/udp_relay.hpp>
 
 #include "demo_parts.hpp"
+#include "expect_ok.hpp"
 #include "patient_side.hpp"
 
 namespace fulcrum::examples::system {
@@ -108,7 +109,7 @@ IncisionRun runIncision(Display display, double duration, double rtt) {
     Vector3d last_tip = target;
     sim::Datagram dg;
     while (!stop.load()) {
-      (void)pacer.wait();
+      (void)pacer.wait();  // the deadlines missed: the slave thread only paces
       std::size_t n = 0;
       while (slave_sock.receive(dg.bytes.data(), dg.bytes.size(), n) == Status::kOk) {
         net::CommandMessage c;
@@ -131,7 +132,7 @@ IncisionRun runIncision(Display display, double duration, double rtt) {
         }
       }
       core::Isometry3d T = core::Isometry3d::Identity();
-      (void)arm.forward(q, T);
+      fulcrum::examples::expectOk(arm.forward(q, T), "arm.forward");
       haptics::BladeState b;
       b.position = T.translation();
       b.velocity = (b.position - last_tip) / 7.11e-3;
@@ -169,13 +170,13 @@ IncisionRun runIncision(Display display, double duration, double rtt) {
   std::uint64_t stamp = 0;
   sim::Datagram dg;
   for (double t = 0; t < duration; t += 1e-3) {
-    (void)pacer.wait();
+    (void)pacer.wait();  // the deadlines missed: the simulated device keeps its own time
     device.advance(1e-3);
     drivers::HapticState s;
-    (void)device.read(s);
+    fulcrum::examples::expectOk(device.read(s), "device.read");
     int arm_index = 0;
     Vector3d target = Vector3d::Zero();
-    (void)console.update(0, s, arm_index, target);
+    fulcrum::examples::expectOk(console.update(0, s, arm_index, target), "console.update");
     const Vector3d v = (target - previous_target) / 1e-3;
     previous_target = target;
     net::CommandMessage c;
@@ -207,7 +208,7 @@ IncisionRun runIncision(Display display, double duration, double rtt) {
     Vector3d predicted = delayed;
     if (compensator.command(stamp, b, predicted) != Status::kOk) predicted = delayed;
     const Vector3d shown = display == Display::kPredictionOn ? predicted : delayed;
-    (void)device.command(console.masterForce(shown));
+    (void)device.command(console.masterForce(shown));  // kThresholdReached: limited to the device, as meant
     const double depth = (target - surface).dot(d);
     run.master.push_back({secondsSince(t0), -shown.dot(d), 0.0, depth});
     run.peak_displayed = std::max(run.peak_displayed, -shown.dot(d));

@@ -17,6 +17,7 @@
 #include <fulcrum/sim/synthetic.hpp>
 
 #include "demo_parts.hpp"
+#include "expect_ok.hpp"
 #include "patient_side.hpp"
 
 namespace fulcrum::examples::system {
@@ -46,11 +47,11 @@ bool executeOnMxt(const skill::Instantiation& inst, const kinematics::SystemConf
       seed = cmd;
       if (hw.track(cmd) != Status::kOk) return false;
       core::Isometry3d T = core::Isometry3d::Identity();
-      (void)arm.forward(cmd, T);
+      fulcrum::examples::expectOk(arm.forward(cmd, T), "arm.forward");
       const double e = (T.translation() - a.pose[k].translation()).norm();
       worst = std::max(worst, e);
       double fe = 0;
-      (void)arm.fulcrumError(cmd, fe);
+      fulcrum::examples::expectOk(arm.fulcrumError(cmd, fe), "arm.fulcrumError");
       worst_fulcrum = std::max(worst_fulcrum, fe);
       if (k % 10 == 0) {
         const Vector3d p = a.pose[k].translation(), x = T.translation();

@@ -17,6 +17,7 @@
 
 #include "fulcrum/sim/servo_scene.hpp"
 #include "demo_parts.hpp"
+#include "expect_ok.hpp"
 #include "patient_side.hpp"
 
 namespace fulcrum::examples::system {
@@ -101,7 +102,7 @@ bool partC(const Options& o, std::string& report) {
   // The piercing: re-orient so the needle's point is on the reached point, turn it through the tissue.
   core::Isometry3d T_tip = core::Isometry3d::Identity();
   kinematics::ArmJoints<double> q = r.q_final;
-  (void)arm.forward(q, T_tip);
+  fulcrum::examples::expectOk(arm.forward(q, T_tip), "arm.forward");
   trajectory::CircularNeedled needle;
   needle.radius = 0.008;
   const double grasp = -0.6 * needle.arc_angle;
@@ -138,7 +139,7 @@ bool partC(const Options& o, std::string& report) {
       }
       q = next;
       core::Isometry3d T_now = core::Isometry3d::Identity();
-      (void)arm.forward(q, T_now);
+      fulcrum::examples::expectOk(arm.forward(q, T_now), "arm.forward");
       const Vector3d p = T_now * needle.pointInTip();
       if (phase == 1 && t > 0.05) {
         const Vector3d rr = p - arc.centre();

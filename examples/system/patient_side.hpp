@@ -62,9 +62,9 @@ class PatientSideArm {
     drivers::Vector4 a = drivers::Vector4::Zero();
     const Status w = wrist_command_.commandLimited(q.instrument, a);
     if (w == Status::kOk || w == Status::kThresholdReached)
-      (void)wrist_.step(a);
+      (void)wrist_.step(a);  // both finite (checked by commandLimited): kOk
     else
-      (void)wrist_.step(wrist_.motors());
+      (void)wrist_.step(wrist_.motors());  // hold the motors where they are
     const drivers::Vector4 lag = (wrist_.joints() - q.instrument).cwiseAbs();
     stats_.worst_wrist_lag = std::max(stats_.worst_wrist_lag, lag.head<3>().maxCoeff());
     stats_.worst_jaw_lag = std::max(stats_.worst_jaw_lag, lag(3));
@@ -79,7 +79,7 @@ class PatientSideArm {
       const drivers::Joints6 want = q.robot - client_->target();
       if (!want.allFinite() || (want.cwiseAbs().array() > 2.0 * rated.array()).any()) {
         ++stats_.refused;
-        (void)client_->hold();
+        (void)client_->hold();  // a missed reply is counted by the client; kLinkLost shows in the next cycle
         return Status::kStepTooLarge;
       }
       stats_.peak_speed = stats_.peak_speed.cwiseMax(want.cwiseAbs().cwiseQuotient(co.cycle * co.max_speed));
@@ -97,7 +97,7 @@ class PatientSideArm {
     return Status::kOk;
   }
   /// Ends MXT control.
-  void finish() { (void)client_->end(); }
+  void finish() { (void)client_->end(); }  // the run is over whether or not the controller acknowledges
   /// The run's counters.
   [[nodiscard]] const ArmRunStats& stats() const { return stats_; }
   /// The simulated controller.

@@ -125,7 +125,7 @@ int runSlave(net::UdpSocket& socket, std::uint16_t relay_port, double seconds) {
     r.state = static_cast<std::uint8_t>(watchdog.state());
     std::array<std::uint8_t, 256> out{};
     if (link.send(r, out.data(), out.size(), n) == core::Status::kOk)
-      (void)socket.sendTo(out.data(), n, relay_port);
+      (void)socket.sendTo(out.data(), n, relay_port);  // a send the kernel drops is a lost packet: the link copes
     next += std::chrono::microseconds(1000);
     std::this_thread::sleep_until(next);
   }
@@ -168,11 +168,11 @@ int runMaster(net::UdpSocket& socket, std::uint16_t relay_port, double seconds) 
       net::ReportMessage r;
       if (link.receive(in.data(), n, t, r) != core::Status::kOk) continue;
       watchdog.packet(t);
-      (void)compensator.measurement(r.echo, r.force);
+      (void)compensator.measurement(r.echo, r.force);  // kStale: a reordered or repeated echo, refused by design
     }
     log.record(t, watchdog.update(t));
     Eigen::Vector3d f = Eigen::Vector3d::Zero();
-    (void)compensator.command(++stamp, Eigen::Vector3d(0, 0, z), f);
+    (void)compensator.command(++stamp, Eigen::Vector3d(0, 0, z), f);  // on a refusal f stays zero: nothing is shown
     const double display = std::clamp(f.z() * watchdog.forceScale(), -8.5, 8.5);
     max_force = std::max(max_force, display);
     // Hand: intent palpates from 5 mm above to 3 mm into the surface at 0.5 Hz.

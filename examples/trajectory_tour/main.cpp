@@ -14,6 +14,8 @@
 
 #include <fulcrum/trajectory.hpp>
 
+#include "expect_ok.hpp"
+
 namespace {
 
 using namespace fulcrum::trajectory;  // NOLINT(google-build-using-namespace): example
@@ -97,7 +99,9 @@ int main(int argc, char** argv) {
   double force = 0;
   for (int k = 0; k < 2500; ++k) {
     const double t = 1e-3 * k;
-    (void)approach.step(t, fulcrum::core::ForceSampled{t, Eigen::Vector3d(0, 0, force)}, s);
+    const fulcrum::core::Status st = approach.step(t, fulcrum::core::ForceSampled{t, Eigen::Vector3d(0, 0, force)}, s);
+    // kThresholdReached: the force stopped the approach and the sample brakes, as meant.
+    if (st != fulcrum::core::Status::kThresholdReached) fulcrum::examples::expectOk(st, "approach.step");
     const double depth = -0.03 - s.pose.translation().z();
     force = depth > 0 ? 400.0 * depth : 0.0;  // the sensor reads it next cycle
     write(csv, "force_restricted", t, s, force);

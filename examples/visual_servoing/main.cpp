@@ -20,6 +20,7 @@
 #include <fulcrum/core/version.hpp>
 #include <fulcrum/trajectory.hpp>
 
+#include "expect_ok.hpp"
 #include "fulcrum/sim/servo_scene.hpp"
 
 namespace {
@@ -70,7 +71,7 @@ int pierce(const ServoScene& scene, const ServoRun& run, const Vector3d& target,
            std::string& report) {
   const auto& arm = scene.instrument();
   fulcrum::core::Isometry3d T_tip;
-  (void)arm.forward(run.q_final, T_tip);
+  fulcrum::examples::expectOk(arm.forward(run.q_final, T_tip), "arm.forward");
   fulcrum::trajectory::CircularNeedled needle;
   needle.radius = 0.008;
   const double grasp = -0.6 * needle.arc_angle;
@@ -109,10 +110,10 @@ int pierce(const ServoScene& scene, const ServoRun& run, const Vector3d& target,
       }
       q = next;
       fulcrum::core::Isometry3d T_now;
-      (void)arm.forward(q, T_now);
+      fulcrum::examples::expectOk(arm.forward(q, T_now), "arm.forward");
       const Vector3d p = T_now * needle.pointInTip();
       double fe = 0;
-      (void)arm.fulcrumError(q, fe);
+      fulcrum::examples::expectOk(arm.fulcrumError(q, fe), "arm.fulcrumError");
       worst_fulcrum = std::max(worst_fulcrum, fe);
       if (phase == 1) {
         const Vector3d r = p - arc.centre();

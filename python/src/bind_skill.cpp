@@ -2,7 +2,6 @@
 // the learned boundary scorer), boundary scoring and leave-one-subject-out evaluation. The task
 // automaton and the knowledge base are in bind_skill_knowledge.cpp (two translation units build in
 // parallel).
-#include <cctype>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -153,10 +152,7 @@ void bindSkill(py::module_& m) {
       .def_property_readonly("boundaries", [](const LabelledTrial& t) { return array(t.boundaries); }, "true times [s]");
   m.def("load_jigsaws_trial", [](const std::string& kinematics, const std::string& transcription, double rate) {
     const std::string stem = std::filesystem::path(kinematics).stem().string();
-    io::JigsawsTrialFiles f{stem, "", io::jigsawsTaskOf(stem), kinematics, transcription};
-    const std::size_t us = stem.rfind('_');
-    for (std::size_t i = us == std::string::npos ? 0 : us + 1; i < stem.size() && std::isalpha(static_cast<unsigned char>(stem[i])); ++i)
-      f.subject += stem[i];
+    const io::JigsawsTrialFiles f{stem, io::jigsawsSubjectOf(stem), io::jigsawsTaskOf(stem), kinematics, transcription};
     return loadJigsawsTrial(f, rate);
   }, py::arg("kinematics"), py::arg("transcription"), py::arg("rate") = 30.0,
         "A JIGSAWS trial: both slave arms and the true boundaries (starts of every gesture but the first).");

@@ -188,6 +188,12 @@ TEST(Jigsaws, GestureSetsPerTask) {
   EXPECT_EQ(jigsawsTaskOf("Knot_Tying_B001"), "Knot_Tying");
   EXPECT_EQ(jigsawsTaskOf("Suturing_F003"), "Suturing");
   EXPECT_EQ(jigsawsTaskOf("B001"), "");
+  EXPECT_EQ(jigsawsSubjectOf("Knot_Tying_B001"), "B");
+  EXPECT_EQ(jigsawsSubjectOf("Suturing_FG12"), "FG");
+  EXPECT_EQ(jigsawsSubjectOf("B001"), "B");
+  EXPECT_EQ(jigsawsSubjectOf("Knot_Tying_B"), "");     // no trial number
+  EXPECT_EQ(jigsawsSubjectOf("Knot_Tying_001"), "");   // no subject letters
+  EXPECT_EQ(jigsawsSubjectOf(""), "");
   const auto read = [](const std::string& text, std::string_view task) {
     std::istringstream s(text);
     return readJigsawsTranscription(s, "Knot_Tying_B001.txt", task);

@@ -85,7 +85,7 @@ class OpenHapticsDevice {
     s.time += 1.0 / self->rate_;
     self->state_.publish();
     Eigen::Vector3d f;
-    (void)self->limiter_.limit(self->force_.read(), f);
+    (void)self->limiter_.limit(self->force_.read(), f);  // clamped or zeroed (NaN) as the limiter says: render f
     const HDdouble out[3] = {f.x(), f.y(), f.z()};
     hdSetDoublev(HD_CURRENT_FORCE, out);
     hdEndFrame(self->handle_);

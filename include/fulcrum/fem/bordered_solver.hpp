@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
+#include "fulcrum/core/assert.hpp"
 #include "fulcrum/core/status.hpp"
 #include "fulcrum/fem/sparse_ldlt.hpp"
 
@@ -60,6 +61,7 @@ class BorderedSolver {
     if (n_ == 0) return core::Status::kNotReady;
     const int m = static_cast<int>(C.cols());
     if (m > cap_) return core::Status::kCapacityExceeded;
+    FULCRUM_ASSERT(C.rows() == n_ && D.rows() == m && D.cols() == m, "a size mismatch is a programming error");
     if (C.rows() != n_ || D.rows() != m || D.cols() != m) return core::Status::kInvalidArgument;
     for (int i : dirty) {
       if (i < 0 || i >= m) return core::Status::kInvalidArgument;
@@ -139,6 +141,7 @@ class BorderedSolver {
   /// return the solution x and y. noexcept and allocation-free.
   [[nodiscard]] core::Status solve(Eigen::VectorXd& r, Eigen::VectorXd& s) noexcept {
     if (n_ == 0) return core::Status::kNotReady;
+    FULCRUM_ASSERT(r.size() == n_ && s.size() == m_, "a size mismatch is a programming error");
     if (r.size() != n_ || s.size() != m_) return core::Status::kInvalidArgument;
     if (m_ == 0) return base_.solveInPlace(r);
     core::Status st = base_.forwardInPlace(r);  // w = L⁻¹·P·r

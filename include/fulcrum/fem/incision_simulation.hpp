@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "fulcrum/core/assert.hpp"
 #include "fulcrum/core/finite.hpp"
 #include "fulcrum/core/status.hpp"
 #include "fulcrum/core/triple_buffer.hpp"
@@ -72,6 +73,7 @@ class IncisionSimulation {
   /// Haptic thread: the newest contact displacement (3c [m]) for the next deformation step.
   /// @return `kInvalidArgument` (wrong size), `kNonFiniteInput`; nothing published then
   [[nodiscard]] core::Status setContactDisplacement(const Eigen::VectorXd& u_contact) noexcept {
+    FULCRUM_ASSERT(u_contact.size() == du_.size(), "a size mismatch is a programming error");
     if (u_contact.size() != du_.size()) return core::Status::kInvalidArgument;
     if (!core::allFinite(u_contact)) return core::Status::kNonFiniteInput;
     command_.back() = u_contact;
@@ -85,6 +87,7 @@ class IncisionSimulation {
   /// @param[out] f 3c reaction [N]; untouched unless `kOk`
   /// @return `kNotReady` before the first step, `kInvalidArgument`, `kNonFiniteInput`
   [[nodiscard]] core::Status contactForce(const Eigen::VectorXd& u_contact, Eigen::VectorXd& f) noexcept {
+    FULCRUM_ASSERT(u_contact.size() == du_.size() && f.size() == du_.size(), "a size mismatch is a programming error");
     if (u_contact.size() != du_.size() || f.size() != du_.size()) return core::Status::kInvalidArgument;
     if (!core::allFinite(u_contact)) return core::Status::kNonFiniteInput;
     const ContactSnapshot& s = snapshots_.read();

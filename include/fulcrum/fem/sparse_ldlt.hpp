@@ -15,6 +15,7 @@
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
 
+#include "fulcrum/core/assert.hpp"
 #include "fulcrum/core/status.hpp"
 #include "fulcrum/fem/assembly.hpp"
 
@@ -61,6 +62,7 @@ class CholmodLdlt {
   ///         for a non-square or empty A
   [[nodiscard]] core::Status factorize(const SparseMatrix& A) {
     release();
+    FULCRUM_ASSERT(A.rows() == A.cols(), "a size mismatch is a programming error");
     if (A.rows() != A.cols() || A.rows() == 0 || !A.isCompressed()) return core::Status::kInvalidArgument;
     cholmod_sparse S = view(A);
     factor_ = cholmod_analyze(&S, &common_);
@@ -150,6 +152,7 @@ class CholmodLdlt {
   /// right-hand side costs what its elimination-tree paths cost. noexcept, allocation-free.
   [[nodiscard]] core::Status forwardInPlace(Eigen::VectorXd& x) noexcept {
     if (factor_ == nullptr) return core::Status::kNotReady;
+    FULCRUM_ASSERT(x.size() == n_, "a size mismatch is a programming error");
     if (x.size() != n_) return core::Status::kInvalidArgument;
     for (int k = 0; k < n_; ++k) work_(k) = x(perm_[static_cast<std::size_t>(k)]);
     forward(work_.data());
@@ -159,6 +162,7 @@ class CholmodLdlt {
   /// x ← Pᵀ·L⁻ᵀ·x: the backward half (x in the permuted order on entry). noexcept, allocation-free.
   [[nodiscard]] core::Status backwardInPlace(Eigen::VectorXd& x) noexcept {
     if (factor_ == nullptr) return core::Status::kNotReady;
+    FULCRUM_ASSERT(x.size() == n_, "a size mismatch is a programming error");
     if (x.size() != n_) return core::Status::kInvalidArgument;
     work_ = x;
     backward(work_.data());
@@ -310,6 +314,7 @@ class EigenLdlt {
   /// @return `kSingular` when the factorisation fails or D has a non-positive entry
   [[nodiscard]] core::Status factorize(const SparseMatrix& A) {
     n_ = 0;
+    FULCRUM_ASSERT(A.rows() == A.cols(), "a size mismatch is a programming error");
     if (A.rows() != A.cols() || A.rows() == 0) return core::Status::kInvalidArgument;
     ldlt_.compute(A);
     if (ldlt_.info() != Eigen::Success) return core::Status::kSingular;
@@ -330,6 +335,7 @@ class EigenLdlt {
   }
   /// x ← L⁻¹·P·x (A = Pᵀ·L·D·Lᵀ·P), the result in the permuted order; allocation-free.
   [[nodiscard]] core::Status forwardInPlace(Eigen::VectorXd& x) noexcept {
+    FULCRUM_ASSERT(n_ == 0 || x.size() == n_, "a size mismatch is a programming error");
     if (n_ == 0 || x.size() != n_) return core::Status::kNotReady;
     const auto& P = ldlt_.permutationP().indices();
     for (int i = 0; i < n_; ++i) work_(P(i)) = x(i);
@@ -339,6 +345,7 @@ class EigenLdlt {
   }
   /// x ← Pᵀ·L⁻ᵀ·x (x in the permuted order on entry); allocation-free.
   [[nodiscard]] core::Status backwardInPlace(Eigen::VectorXd& x) noexcept {
+    FULCRUM_ASSERT(n_ == 0 || x.size() == n_, "a size mismatch is a programming error");
     if (n_ == 0 || x.size() != n_) return core::Status::kNotReady;
     const auto& P = ldlt_.permutationP().indices();
     work_ = x;
@@ -350,6 +357,7 @@ class EigenLdlt {
   [[nodiscard]] const Eigen::VectorXd& inversePivots() const noexcept { return dinv_; }
   /// X ← A⁻¹·X column by column (setup-time).
   [[nodiscard]] core::Status solveInPlace(Eigen::MatrixXd& X) {
+    FULCRUM_ASSERT(n_ == 0 || X.rows() == n_, "a size mismatch is a programming error");
     if (n_ == 0 || X.rows() != n_) return core::Status::kNotReady;
     column_.resize(n_);
     for (Eigen::Index c = 0; c < X.cols(); ++c) {

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
+#include "fulcrum/core/assert.hpp"
 #include "fulcrum/core/finite.hpp"
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/status.hpp"
@@ -155,6 +156,7 @@ class XfemBody {
   /// Updates u, u̇, ü (standard and enriched) and the contact reaction.
   /// @return `kNonFiniteInput` (state unchanged), `kSingular` if a solve failed
   [[nodiscard]] core::Status step(const Eigen::VectorXd& u_contact, const Eigen::VectorXd* f = nullptr) noexcept {
+    FULCRUM_ASSERT(u_contact.size() == up_.size(), "a size mismatch is a programming error");
     if (u_contact.size() != up_.size()) return core::Status::kInvalidArgument;
     if (!core::allFinite(u_contact) || (f != nullptr && (f->size() != u_.size() || !core::allFinite(*f)))) {
       return core::Status::kNonFiniteInput;
@@ -227,6 +229,7 @@ class XfemBody {
   /// @param u_contact 3c contact displacement [m]
   /// @param[out] f 3c reaction [N] (force the tool applies to the body); untouched unless `kOk`
   [[nodiscard]] core::Status contactForce(const Eigen::VectorXd& u_contact, Eigen::VectorXd& f) const noexcept {
+    FULCRUM_ASSERT(u_contact.size() == up_.size() && f.size() == up_.size(), "a size mismatch is a programming error");
     if (u_contact.size() != up_.size() || f.size() != up_.size()) return core::Status::kInvalidArgument;
     if (!core::allFinite(u_contact)) return core::Status::kNonFiniteInput;
     for (Eigen::Index a = 0; a < f.size(); ++a) {

@@ -354,6 +354,18 @@ struct JigsawsGesture {
   return us == std::string_view::npos ? std::string() : std::string(trial.substr(0, us));
 }
 
+/// The subject of a JIGSAWS trial name: the letters between the last '_' and the trial number
+/// ("Knot_Tying_B001" → "B"); empty when the name is not `<task>_<subject><digits>` (no digits at
+/// the end, or no letters before them).
+[[nodiscard]] inline std::string jigsawsSubjectOf(std::string_view trial) {
+  const std::size_t us = trial.rfind('_');
+  const std::size_t b = us == std::string_view::npos ? 0 : us + 1;
+  std::size_t d = trial.size();
+  while (d > b && trial[d - 1] >= '0' && trial[d - 1] <= '9') --d;
+  if (d == trial.size() || d <= b) return {};
+  return std::string(trial.substr(b, d - b));
+}
+
 /// Reads a JIGSAWS transcription (`transcriptions/<task>_<subject><trial>.txt`): lines
 /// `start end G<k>`, gestures in increasing, non-overlapping order.
 /// @param in the stream
@@ -429,13 +441,10 @@ struct JigsawsTrialFiles {
     const std::string name = e.path().stem().string();
     const fs::path k = kin / (name + ".txt");
     if (!fs::is_regular_file(k, ec)) continue;
-    const std::size_t us = name.rfind('_');
-    std::size_t d = name.size();
-    while (d > 0 && name[d - 1] >= '0' && name[d - 1] <= '9') --d;
-    const std::size_t b = us == std::string::npos ? 0 : us + 1;
-    if (d == name.size() || d <= b)
+    std::string subject = jigsawsSubjectOf(name);
+    if (subject.empty())
       throw InvalidInput((tr / (name + ".txt")).string(), "trial name is not <task>_<subject><number>");
-    out.push_back({name, name.substr(b, d - b), jigsawsTaskOf(name), k.string(), e.path().string()});
+    out.push_back({name, std::move(subject), jigsawsTaskOf(name), k.string(), e.path().string()});
   }
   if (ec) throw InvalidInput(dir, "cannot be listed: " + ec.message());
   std::sort(out.begin(), out.end(),
