@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """Figures of fulcrum-demo's output (whichever parts ran):
 demo_a_incision.png — the force displayed on the master during the teleoperated incision over the
-150 ms round trip, without and with force prediction, against the undelayed run; the tissue's force
-at the slave in grey;
+150 ms round trip, without and with force prediction, against the undelayed run (the tissue's force
+at the slave faint), the commanded depth, the motion along the cut and the cut length, and the
+deformed section of the XFEM tissue through the cut's middle, where the cut has opened;
 demo_b_knot_tying.png — the three arms' planned and executed (through MXT) tip paths;
 demo_b_real_knot_tying.png — the same for the knot learned from a real JIGSAWS recording (two arms);
 demo_c_visual_guidance.png — the servo's 3-D error to the laser dot over time (log scale, coloured
@@ -33,7 +34,11 @@ def col(rs, key):
 
 def incision(out):
     rs = rows(out + "/a_incision.csv")
-    fig, ax = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    section = os.path.exists(out + "/a_incision.vtu") and os.path.exists(out + "/a_incision_section.txt")
+    fig = plt.figure(figsize=(13, 7))
+    grid = fig.add_gridspec(2, 2, width_ratios=(2.2, 1))
+    ax = [fig.add_subplot(grid[0, 0])]
+    ax.append(fig.add_subplot(grid[1, 0], sharex=ax[0]))
     styles = {"undelayed": ("k", "-"), "prediction off": ("tab:red", "-"), "prediction on": ("tab:blue", "-")}
     for name, (c, ls) in styles.items():
         r = [x for x in rs if x["run"] == name]
@@ -43,13 +48,44 @@ def incision(out):
         ax[0].plot(t, col(r, "displayed"), color=c, ls=ls, lw=1.2, label=f"displayed, {name}")
         if name != "undelayed":
             ax[0].plot(t, col(r, "tissue"), color=c, lw=0.6, alpha=0.35)
-        ax[1].plot(t, 1e3 * col(r, "depth"), color=c, lw=1.0, label=name)
-    ax[0].set_ylabel("force along the shaft [N]")
+        ax[1].plot(t, 1e3 * col(r, "depth"), color=c, lw=1.0, label=f"depth, {name}")
+        if name == "prediction on" and "cut" in r[0]:
+            ax[1].plot(t, 1e3 * col(r, "lateral"), color=c, lw=1.0, ls="--", label="along the cut, prediction on")
+            ax[1].plot(t, 1e3 * col(r, "cut"), color="tab:green", lw=1.4, label="cut length (slave)")
+    ax[0].set_ylabel("|force| on the tool [N]")
     ax[0].set_title("(a) teleoperated incision, 150 ms round trip (faint: the tissue's force at the slave)")
     ax[0].legend(fontsize=8)
-    ax[1].set_ylabel("commanded depth below the surface [mm]")
+    ax[1].set_ylabel("[mm]")
     ax[1].set_xlabel("time [s]")
     ax[1].legend(fontsize=8)
+    if section:
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        import xml.etree.ElementTree as ET
+
+        from matplotlib.collections import PolyCollection
+        from plot_incision import arrays, section_polygons
+
+        x0 = float(open(out + "/a_incision_section.txt").read().split()[0])
+        piece = ET.parse(out + "/a_incision.vtu").getroot().find("UnstructuredGrid/Piece")
+        n = int(piece.get("NumberOfPoints"))
+        pts, disp = arrays(piece, "Points", None), arrays(piece, "PointData", "displacement")
+        conn = [int(v) for v in arrays(piece, "Cells", "connectivity")]
+        side = [int(v) for v in arrays(piece, "CellData", "side")]
+        cut = [int(v) for v in arrays(piece, "CellData", "cut")]
+        P = [tuple(pts[3 * i:3 * i + 3]) for i in range(n)]
+        U = [tuple(disp[3 * i:3 * i + 3]) for i in range(n)]
+        polys = section_polygons(P, U, list(zip(*[iter(conn)] * 4)), x0)
+        axs = fig.add_subplot(grid[:, 1])
+        colours = {0: "#9ecae1", 1: "#fdae6b"}
+        axs.add_collection(PolyCollection([[(y * 1e3, z * 1e3) for y, z in poly] for poly, _ in polys],
+                                          facecolors=[colours[side[c]] if cut[c] == 1 else "#d9d9d9" for _, c in polys],
+                                          edgecolors=(0, 0, 0, 0.3), linewidths=0.3))
+        axs.autoscale()
+        axs.set_aspect("equal")
+        axs.set_xlabel("across the cut [mm]")
+        axs.set_ylabel("height [mm]")
+        axs.set_title(f"the XFEM tissue after the cut: deformed section\nat the cut's middle (x = {1e3 * x0:.1f} mm), "
+                      "true scale; retracted 0.8 mm each side", fontsize=9)
     fig.tight_layout()
     fig.savefig(out + "/demo_a_incision.png", dpi=110)
     plt.close(fig)

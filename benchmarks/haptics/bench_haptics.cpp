@@ -1,8 +1,10 @@
 // haptics: the 1 kHz calls — eq. (23), one RLS update, one compensator cycle (command + measurement
-// with its history search), one delay-channel send/receive, one two-stage predictor cycle.
+// with its history search), the same over the adaptive contact model with its report, one
+// delay-channel send/receive, one two-stage predictor cycle.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include <Eigen/Core>
@@ -65,6 +67,32 @@ void BM_CompensatorCycle(benchmark::State& state) {
   fulcrum::bench::reportAllocations(state, call);
 }
 BENCHMARK(BM_CompensatorCycle);
+
+// The issue-21 cycle: the compensator over the adaptive contact model, one report per cycle (an
+// estimation step on the 4-parameter law, the CUSUM) plus the command and measurement above.
+void BM_AdaptiveContactCycle(benchmark::State& state) {
+  ContactAdaptationOptions o;
+  o.exponent_sd = 0.3;
+  CompensatorOptions co;
+  co.max_correction = 0.0;
+  DelayCompensator<AdaptiveContactModel> comp(AdaptiveContactModel(ContactParams{}, o), co);
+  std::uint64_t stamp = 0;
+  AdaptiveContactModel::Force shown;
+  double t = 0.0;
+  for (int k = 0; k < 400; ++k) (void)comp.command(++stamp, {0.003, 0.0}, shown);
+  auto call = [&] {
+    t += 1e-3;
+    const double x = 0.003 + 0.002 * std::sin(3.0 * t), v = 0.006 * std::cos(3.0 * t);
+    ContactUpdate what{};
+    benchmark::DoNotOptimize(comp.measurement(stamp - 300, AdaptiveContactModel::Force(1000.0 * x)));
+    benchmark::DoNotOptimize(comp.model().report({x, v}, 1000.0 * x + 2.0 * v, what));
+    benchmark::DoNotOptimize(comp.command(++stamp, {x, v}, shown));
+    benchmark::DoNotOptimize(shown);
+  };
+  for (auto _ : state) call();
+  fulcrum::bench::reportAllocations(state, call);
+}
+BENCHMARK(BM_AdaptiveContactCycle);
 
 struct Packet {
   std::uint64_t stamp;

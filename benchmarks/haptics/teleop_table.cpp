@@ -47,7 +47,7 @@ std::string cell(const std::vector<double>& v, int digits, double scale = 1.0) {
 }
 
 struct Cell {
-  std::vector<double> rmse, stiffness, peak, pos, drift, hf, energy;
+  std::vector<double> rmse, stiffness, peak, pos, drift, hf, energy, free_air, tear, energy_ratio;
 };
 
 Cell run(TeleopOptions o, int seeds) {
@@ -65,6 +65,9 @@ Cell run(TeleopOptions o, int seeds) {
     c.drift.push_back(m.drift);
     c.hf.push_back(m.hf_ratio);
     c.energy.push_back(m.channel_energy);
+    c.free_air.push_back(m.free_air_force);
+    c.tear.push_back(m.tear_time);
+    c.energy_ratio.push_back(m.energy_ratio);
   }
   return c;
 }
@@ -84,6 +87,30 @@ void row(std::ostringstream& out, FeedbackMethod m, double rtt, const Cell& c) {
       << cell(c.rmse, 3) << " | " << cell(c.stiffness, 2) << " | " << cell(c.peak, 2) << " | "
       << cell(c.pos, 2, 1e3) << " | " << cell(c.drift, 3, 1e3) << " | " << cell(c.hf, 2) << " | "
       << cell(c.energy, 1, 1e3) << " |\n";
+}
+
+// Issue 21's table: the goals' metrics, worst seed beside the mean.
+std::string worst(const std::vector<double>& v, int digits, bool lowest = false) {
+  if (std::isnan(v.front())) return "—";
+  double w = v.front();
+  for (double x : v) w = lowest ? std::min(w, x) : std::max(w, x);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, w);
+  return buf;
+}
+void header21(std::ostringstream& out) {
+  out << "| scenario | method | RTT [ms] | force RMSE [N] | stiffness / undelayed | free-air force, max [N] | "
+         "time to feel the tear, max [s] | energy into the hand / undelayed loading work, max | HF force / undelayed, max |\n"
+      << "|---|---|---|---|---|---|---|---|---|\n";
+}
+void row21(std::ostringstream& out, const char* name, FeedbackMethod m, double rtt, const Cell& c) {
+  double lo = 1e9, hi = -1e9;
+  for (double x : c.stiffness) lo = std::min(lo, x), hi = std::max(hi, x);
+  char k[48] = "—";
+  if (!std::isnan(c.stiffness.front())) std::snprintf(k, sizeof k, "%.2f–%.2f", lo, hi);
+  out << "| " << name << " | " << methodName(m) << " | " << static_cast<int>(std::lround(rtt * 1e3)) << " | "
+      << cell(c.rmse, 3) << " (≤ " << worst(c.rmse, 3) << ") | " << k << " | " << worst(c.free_air, 3) << " | "
+      << worst(c.tear, 3) << " | " << worst(c.energy_ratio, 3) << " | " << worst(c.hf, 2) << " |\n";
 }
 
 // The incision tissue's K*: a 40 × 40 × 20 mm block (2.5 mm tetrahedra), bottom clamped, the contact
@@ -191,6 +218,64 @@ int main(int argc, char** argv) {
         o.network = {rtt, 0.1, 0.01};
         row(out, m, rtt, run(o, seeds));
       }
+    }
+  }
+  // Issue 21: tissue and surfaces the local model was not tuned to.
+  out << "\n**Untuned tissue (issue 21): the model's prior is Kelvin–Voigt, 20 % soft, its surface at 0; "
+         "10 % jitter, 2 % loss.** Stiffness: the range over the seeds (Kelvin–Voigt truth: over the true k "
+         "as rendered; otherwise over the undelayed run's slope); the other metrics' worst seed.\n\n";
+  header21(out);
+  struct Untuned {
+    const char* name;
+    TeleopOptions o;
+  };
+  std::vector<Untuned> untuned;
+  TeleopOptions u = base;
+  u.network = {0.15, 0.1, 0.02};
+  untuned.push_back({"Kelvin–Voigt", u});
+  TeleopOptions v = u;
+  v.tissue_law = TissueLaw::kExponential;
+  untuned.push_back({"exponential", v});
+  v = u;
+  v.tissue_law = TissueLaw::kHuntCrossley;
+  untuned.push_back({"Hunt–Crossley n = 1.5", v});
+  v = u;
+  v.surface_offset = 1.5e-3;
+  untuned.push_back({"surface 1.5 mm deeper", v});
+  v = u;
+  v.surface_offset = -1.5e-3;
+  untuned.push_back({"surface 1.5 mm shallower", v});
+  v = u;
+  v.scenario = TeleopScenario::kTear;
+  untuned.push_back({"tear to 0.5 k at 2 N", v});
+  v = u;
+  v.scenario = TeleopScenario::kIncision;
+  v.incision_stiffness = k_star;
+  untuned.push_back({"incision", v});
+  for (const Untuned& t : untuned) {
+    for (FeedbackMethod m : kMethods) {
+      for (double rtt : {0.15, 0.4}) {
+        TeleopOptions o = t.o;
+        o.method = m;
+        o.network.round_trip = rtt;
+        row21(out, t.name, m, rtt, run(o, seeds));
+      }
+    }
+  }
+  {
+    TeleopOptions g = u;
+    g.surface_offset = 1.5e-3;
+    g.contact.confirm_contact = true;
+    out << "\nWith `confirm_contact` (the surface guard), surface 1.5 mm deeper:\n\n";
+    header21(out);
+    for (double rtt : {0.15, 0.4}) {
+      g.network.round_trip = rtt;
+      row21(out, "surface 1.5 mm deeper, guard", FeedbackMethod::kCompensated, rtt, run(g, seeds));
+    }
+    g.surface_offset = 0.0;
+    for (double rtt : {0.15, 0.4}) {
+      g.network.round_trip = rtt;
+      row21(out, "Kelvin–Voigt, guard", FeedbackMethod::kCompensated, rtt, run(g, seeds));
     }
   }
   char kbuf[160];

@@ -1,6 +1,7 @@
 fulcrum_add_test_module(haptics
   test_baselines.cpp
   test_compensator.cpp
+  test_contact_model.cpp
   test_force_predictor.cpp
   test_incision_force.cpp
   test_passivity.cpp)

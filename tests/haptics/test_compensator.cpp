@@ -113,9 +113,12 @@ TEST(DelayCompensator, CorrectionIsClampedPerCycleAndReducesTheModelError) {
   (void)palpate(link(0.075, 0.2, 0.05, 2), Wall{1300.0}, Wall{1000.0}, 8.0,
           [&](long k, const Eigen::Vector3d& displayed, const Eigen::Vector3d& model, const Eigen::Vector3d& truth, const auto& comp) {
             const Eigen::Vector3d c = displayed - model;
-            EXPECT_LE((c - comp.correction()).norm(), 1e-15);
-            worst_step = std::max(worst_step, (c - last).cwiseAbs().maxCoeff());
-            last = c;
+            // The correction as gated by contact: none in free space, never more than the model's force.
+            const double cn = comp.correction().norm(), mn = model.norm();
+            const Eigen::Vector3d gated = cn <= mn ? Eigen::Vector3d(comp.correction()) : Eigen::Vector3d(comp.correction() * (mn / cn));
+            EXPECT_LE((c - gated).norm(), 1e-15);
+            worst_step = std::max(worst_step, (comp.correction() - last).cwiseAbs().maxCoeff());
+            last = comp.correction();
             if (k >= 4000) {  // after the correction has settled
               err_model += (model - truth).squaredNorm();
               err_ours += (displayed - truth).squaredNorm();

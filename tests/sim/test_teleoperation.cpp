@@ -1,5 +1,6 @@
 // The 1 kHz teleoperation simulation: issue 9's targets for the compensator at 1000 N/m palpation
-// (5 seeds, mean), the baselines' known weaknesses, determinism, and option checks. The table in
+// (5 seeds, mean), issue 21's untuned tissue and surfaces, the baselines' known weaknesses,
+// determinism, and option checks. The table in
 // docs/haptics.md comes from the same functions (benchmarks/haptics/teleop_table.cpp).
 #include <cmath>
 #include <cstdio>
@@ -111,6 +112,89 @@ TEST(TeleoperationTest, OtherScenariosStayStableWithTheCompensator) {
   EXPECT_TRUE(std::isnan(mean(o, 1).stiffness_ratio));
 }
 
+// Issue 21: the scenarios the developers did not tune the local model to — stiffening (exponential)
+// and Hunt–Crossley tissue, a surface 1.5 mm deeper or shallower than the model's prior, a tear to
+// half the stiffness mid-press, the incision — at 150 and 400 ms RTT with 10 % jitter and 2 % loss,
+// 5 seeds each. Every seed: RMSE against the undelayed display ≤ 0.3 N (150 ms) / 0.5 N (400 ms),
+// perceived stiffness within [0.8, 1.25] at 150 ms, a tear felt within 0.25 s at 150 ms, no growing
+// oscillation (high-frequency force ≤ 3.5× the undelayed run's; the re-locations of a wrong surface
+// make it rougher than the ≤ 2× of the palpation tests), and the mean RMSE below every baseline's. Free-air
+// force ≤ 0.05 N and energy into the hand ≤ 5 % of the undelayed loading work, except free air with
+// the surface 1.5 mm deeper than the prior, whose first approach renders the prior's force (0.65 N
+// outwards) before a report can contradict it (printed; docs/haptics.md).
+TEST(TeleoperationTest, Issue21ScenariosWithUntunedTissue) {
+  struct Case {
+    const char* name;
+    TeleopOptions o;
+    bool free_air, energy;  // whether this case is held to the free-air and energy goals
+  };
+  std::vector<Case> cases;
+  TeleopOptions base;
+  base.network.jitter = 0.1;
+  base.network.loss = 0.02;
+  cases.push_back({"kelvin-voigt", base, true, true});
+  TeleopOptions o = base;
+  o.tissue_law = TissueLaw::kExponential;
+  cases.push_back({"exponential", o, true, true});
+  o = base;
+  o.tissue_law = TissueLaw::kHuntCrossley;
+  cases.push_back({"hunt-crossley", o, true, true});
+  o = base;
+  o.surface_offset = 1.5e-3;
+  cases.push_back({"surface +1.5 mm", o, false, true});
+  o = base;
+  o.surface_offset = -1.5e-3;
+  cases.push_back({"surface -1.5 mm", o, true, true});
+  o = base;
+  o.scenario = TeleopScenario::kTear;
+  cases.push_back({"tear 0.5x", o, true, true});
+  o = base;
+  o.scenario = TeleopScenario::kIncision;
+  cases.push_back({"incision", o, true, true});
+  for (const Case& c : cases) {
+    for (double rtt : {0.15, 0.4}) {
+      double ours_rmse = 0.0;
+      for (int seed = 1; seed <= 5; ++seed) {
+        TeleopOptions run = c.o;
+        run.seed = static_cast<std::uint64_t>(seed);
+        run.network.round_trip = rtt;
+        TeleopOptions ref = run;
+        ref.method = FeedbackMethod::kRaw;
+        ref.network = {};
+        const TeleopTrace tr = simulateTeleoperation(run);
+        const TeleopMetrics m = compareTeleoperation(tr, simulateTeleoperation(ref));
+        std::printf("%-16s RTT %3.0f seed %d: RMSE %.3f N, stiffness %.2f, free air %.3f N, tear %.3f s, "
+                    "energy %.3f, HF %.2f\n",
+                    c.name, rtt * 1e3, seed, m.force_rmse, m.stiffness_ratio, m.free_air_force, m.tear_time,
+                    m.energy_ratio, m.hf_ratio);
+        ours_rmse += m.force_rmse / 5;
+        EXPECT_LE(m.force_rmse, rtt < 0.2 ? 0.3 : 0.5) << c.name << " " << rtt << " " << seed;
+        if (rtt < 0.2 && !std::isnan(m.stiffness_ratio)) {
+          EXPECT_GE(m.stiffness_ratio, 0.8) << c.name << " " << seed;
+          EXPECT_LE(m.stiffness_ratio, 1.25) << c.name << " " << seed;
+        }
+        if (rtt < 0.2 && c.o.scenario == TeleopScenario::kTear) {
+          EXPECT_LE(m.tear_time, 0.25) << seed;
+        }
+        EXPECT_LE(m.hf_ratio, 3.5) << c.name << " " << rtt << " " << seed;
+        if (c.free_air) {
+          EXPECT_LE(m.free_air_force, 0.05) << c.name << " " << rtt << " " << seed;
+        }
+        if (c.energy) {
+          EXPECT_LE(m.energy_ratio, 0.05) << c.name << " " << rtt << " " << seed;
+        }
+      }
+      for (FeedbackMethod b : {FeedbackMethod::kRaw, FeedbackMethod::kLowPass, FeedbackMethod::kWaveVariables,
+                               FeedbackMethod::kPassivityOnly}) {
+        TeleopOptions other = c.o;
+        other.method = b;
+        other.network.round_trip = rtt;
+        EXPECT_LT(ours_rmse, mean(other).force_rmse) << c.name << " " << rtt << " vs " << methodName(b);
+      }
+    }
+  }
+}
+
 TEST(TeleoperationTest, SameSeedSameRun) {
   TeleopOptions o;
   o.network = {0.15, 0.2, 0.05, true};
@@ -130,6 +214,13 @@ TEST(TeleoperationTest, BadOptionsAreNamed) {
   o.network.round_trip = NAN;
   EXPECT_NE(test::invalidInputMessage([&] { (void)simulateTeleoperation(o); }).find("round_trip"),
             std::string::npos);
+  o = {};
+  o.surface_offset = NAN;
+  EXPECT_NE(test::invalidInputMessage([&] { (void)simulateTeleoperation(o); }).find("surface_offset"),
+            std::string::npos);
+  o = {};
+  o.tear_factor = 0.0;
+  EXPECT_NE(test::invalidInputMessage([&] { (void)simulateTeleoperation(o); }).find("tear"), std::string::npos);
   o = {};
   o.network.loss = 1.5;
   EXPECT_NE(test::invalidInputMessage([&] { (void)simulateTeleoperation(o); }).find("loss"),

@@ -34,9 +34,13 @@ struct CompensatorOptions {
   double period = 1e-3;          ///< the haptic cycle [s]
   double time_constant = 0.5;    ///< the correction's first-order time constant [s] (slow)
   double max_step = 2e-3;        ///< the correction changes by at most this per cycle [N] (2 N/s at 1 kHz)
-  double max_correction = 2.0;   ///< |correction| ≤ this [N] per axis: a bad measurement cannot take over
+  double max_correction = 2.0;   ///< |correction| ≤ this [N] per axis: a bad measurement cannot take over (0: no additive correction)
   double stale_after = 0.5;      ///< with no matched measurement for this long [s] the correction fades to zero
   std::size_t history = 2048;    ///< commands remembered (≥ the round trip in cycles: 2048 = 2 s at 1 kHz)
+  /// The correction knows contact: it is applied only while the model predicts a non-zero force for
+  /// the current command, and never larger than that force (|c| ≤ |model|), so it can neither push
+  /// nor pull the hand in free air nor reverse the model's force. Off: the plain additive correction.
+  bool gate_by_contact = true;
 };
 
 /// The compensator. `command` runs once per haptic cycle and returns the force to display;
@@ -51,7 +55,8 @@ class DelayCompensator {
 
   /// @param model the local model
   /// @param options filter, clamps, history
-  /// @throws InvalidInput for non-positive period, time constant, step or history
+  /// @throws InvalidInput for non-positive period, time constant, step or history, a negative
+  ///         max_correction
   DelayCompensator(Model model, CompensatorOptions options) : model_(std::move(model)), options_(options) {
     const auto positive = [](double v, const char* name) {
       if (!(v > 0.0) || !std::isfinite(v)) throw InvalidInput(name, "must be positive and finite");
@@ -59,7 +64,8 @@ class DelayCompensator {
     positive(options.period, "period");
     positive(options.time_constant, "time_constant");
     positive(options.max_step, "max_step");
-    positive(options.max_correction, "max_correction");
+    if (!(options.max_correction >= 0.0) || !std::isfinite(options.max_correction))
+      throw InvalidInput("max_correction", "must be finite and >= 0");
     positive(options.stale_after, "stale_after");
     if (options.history < 2) throw InvalidInput("history", "must hold at least 2 commands");
     stamps_.assign(options.history, 0);
@@ -94,7 +100,13 @@ class DelayCompensator {
     for (Eigen::Index i = 0; i < correction_.size(); ++i) {
       correction_(i) += std::clamp(gain_ * (target_(i) - correction_(i)), -step, step);
     }
-    displayed = f + correction_;
+    if (!options_.gate_by_contact) {
+      displayed = f + correction_;
+      return core::Status::kOk;
+    }
+    // In contact only, and at most the model's own force: never a force of the correction alone.
+    const double model = f.norm(), c = correction_.norm();
+    displayed = c <= model ? Force(f + correction_) : Force(f + correction_ * (model / c));
     return core::Status::kOk;
   }
 
@@ -117,7 +129,19 @@ class DelayCompensator {
     return core::Status::kOk;
   }
 
-  /// The current correction (displayed − model) [N].
+  /// Forgets the correction at once (e.g. when the model was re-based on a detected tear: the
+  /// predictions remembered for earlier commands were made with the old model). Measurements for
+  /// the commands issued so far are refused as `kStale` from now on.
+  void resetCorrection() noexcept {
+    correction_.setZero();
+    target_.setZero();
+    if (count_ > 0) {
+      matched_ = newest_;
+      matched_any_ = true;
+    }
+  }
+
+  /// The current correction (displayed − model before the contact gate) [N].
   [[nodiscard]] const Force& correction() const noexcept { return correction_; }
   /// The model.
   [[nodiscard]] Model& model() noexcept { return model_; }

@@ -16,6 +16,7 @@
 
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/status.hpp"
+#include "fulcrum/haptics/recursive_least_squares.hpp"
 
 namespace fulcrum::haptics {
 
@@ -185,7 +186,7 @@ class RecursiveIncisionIdentifier {
   /// @param options forgetting factor and covariance bounds
   /// @throws InvalidInput for λ ∉ (0, 1], a non-positive p₀ or trace bound, non-finite θ₀ or r₀
   RecursiveIncisionIdentifier(IncisionForceParams<Scalar> initial, Scalar r0, RlsOptions<Scalar> options = {})
-      : options_(options), r0_(r0), theta_(initial.vector()) {
+      : options_(options), r0_(r0) {
     if (!(options.forgetting > Scalar(0) && options.forgetting <= Scalar(1))) throw InvalidInput("forgetting λ", "must lie in (0, 1]");
     if (!(options.initial_covariance > Scalar(0)) || !std::isfinite(options.initial_covariance)) {
       throw InvalidInput("initial_covariance", "must be positive and finite");
@@ -193,17 +194,20 @@ class RecursiveIncisionIdentifier {
     if (!(options.max_covariance_trace >= Scalar(3) * options.initial_covariance)) {
       throw InvalidInput("max_covariance_trace", "must be at least 3·initial_covariance");
     }
-    if (!theta_.allFinite() || !std::isfinite(r0)) throw InvalidInput("initial parameters", "must be finite");
+    const Vector3 theta = initial.vector();
+    if (!theta.allFinite() || !std::isfinite(r0)) throw InvalidInput("initial parameters", "must be finite");
     if (!(options.length_scale > Scalar(0)) || !(options.speed_scale > Scalar(0)) || !std::isfinite(options.length_scale) ||
         !std::isfinite(options.speed_scale)) {
       throw InvalidInput("length_scale, speed_scale", "must be positive and finite");
     }
     scale_ = Vector3(options.length_scale, options.length_scale * options.speed_scale, Scalar(1));
-    theta_ = theta_.cwiseProduct(scale_);  // the scaled parameters θₛ = θ ∘ s, regressor φₛ = φ ∘ s⁻¹
-    P_.setZero();
+    // The scaled parameters θₛ = θ ∘ s, regressor φₛ = φ ∘ s⁻¹; a frozen parameter has zero rows and
+    // columns in P, so zero gain.
+    Matrix3 P = Matrix3::Zero();
     for (int i = 0; i < 3; ++i) {
-      if (options.adapt[static_cast<std::size_t>(i)]) P_(i, i) = options.initial_covariance;  // frozen: zero rows and columns, zero gain
+      if (options.adapt[static_cast<std::size_t>(i)]) P(i, i) = options.initial_covariance;
     }
+    rls_ = RecursiveLeastSquares<Scalar, 3>(theta.cwiseProduct(scale_), P, options.forgetting, options.max_covariance_trace);
   }
 
   /// One sample. noexcept, allocation-free.
@@ -214,17 +218,8 @@ class RecursiveIncisionIdentifier {
   [[nodiscard]] core::Status update(Scalar r, Scalar r_dot, Scalar f) noexcept {
     if (!std::isfinite(r) || !std::isfinite(r_dot) || !std::isfinite(f)) return core::Status::kNonFiniteInput;
     const Vector3 phi = incisionRegressor(r, r_dot, r0_).cwiseQuotient(scale_);
-    const Vector3 Pphi = P_ * phi;
-    const Scalar denom = options_.forgetting + phi.dot(Pphi);
-    const Scalar error = f - phi.dot(theta_);  // a-priori residual
-    const Vector3 gain = Pphi / denom;
-    const Vector3 theta = theta_ + gain * error;
-    Matrix3 P = P_ - gain * Pphi.transpose();
-    P = Scalar(0.5) * (P + P.transpose());  // keep it symmetric against rounding
-    if (P.trace() < options_.max_covariance_trace) P /= options_.forgetting;
-    if (!theta.allFinite() || !P.allFinite()) return core::Status::kNonFiniteInput;
-    theta_ = theta;
-    P_ = P;
+    const Scalar error = f - phi.dot(rls_.estimate());  // a-priori residual
+    if (rls_.correct(phi, error) != core::Status::kOk) return core::Status::kNonFiniteInput;
     const Scalar w = Scalar(1) - options_.forgetting;
     noise_ = samples_ == 0 ? error * error : (Scalar(1) - w) * noise_ + w * error * error;
     ++samples_;
@@ -233,23 +228,23 @@ class RecursiveIncisionIdentifier {
 
   /// The current estimate.
   [[nodiscard]] IncisionForceParams<Scalar> params() const noexcept {
-    return IncisionForceParams<Scalar>::fromVector(theta_.cwiseQuotient(scale_));
+    return IncisionForceParams<Scalar>::fromVector(rls_.estimate().cwiseQuotient(scale_));
   }
   /// Standard deviations of the estimate, σ̂·√diag(P) (σ̂²: the weighted mean squared a-priori residual).
   [[nodiscard]] IncisionForceParams<Scalar> uncertainty() const noexcept {
-    return IncisionForceParams<Scalar>::fromVector((noise_ * P_.diagonal()).cwiseSqrt().cwiseQuotient(scale_));
+    return IncisionForceParams<Scalar>::fromVector((noise_ * rls_.covariance().diagonal()).cwiseSqrt().cwiseQuotient(scale_));
   }
   /// The covariance P of the scaled parameters θₛ = (ε·L, τ·L·V, m g), L and V the length and speed
   /// scales.
-  [[nodiscard]] const Matrix3& covariance() const noexcept { return P_; }
+  [[nodiscard]] const Matrix3& covariance() const noexcept { return rls_.covariance(); }
   /// Samples accepted.
   [[nodiscard]] long samples() const noexcept { return samples_; }
 
  private:
   RlsOptions<Scalar> options_;
   Scalar r0_;
-  Vector3 theta_, scale_;
-  Matrix3 P_;
+  Vector3 scale_;
+  RecursiveLeastSquares<Scalar, 3> rls_;
   Scalar noise_ = Scalar(0);
   long samples_ = 0;
 };

@@ -21,6 +21,11 @@ struct PassivityOptions {
   double max_damping = 50.0;    ///< the damper's coefficient is capped here [N·s/m] (what the device renders stably)
   double min_speed = 1e-4;      ///< below this hand speed [m/s] no damping is computed (α ∝ 1/|v|²)
   double energy_leak = 0.0;     ///< stored (positive) energy decays at this rate [1/s] (0: none), so a long passive history cannot hide a later active phase
+  /// In free space — a desired force of exactly zero, as a local model gives out of contact — the
+  /// output is zero and the observer holds its energy: a debt of the last contact is paid in the
+  /// next one (by damping its loading), not by a damper dragging the hand in free air. Off: the
+  /// damper also acts in free space.
+  bool hold_in_free_space = true;
 };
 
 /// The passivity observer/controller for a force display of dimension `Dim`. Conventions: `f` is the
@@ -54,6 +59,12 @@ class PassivityController {
   ///         damper was capped and the step stays active (out is still the capped, safest force)
   [[nodiscard]] core::Status filter(const Vector& f, const Vector& v, Vector& out) noexcept {
     if (!f.allFinite() || !v.allFinite()) return core::Status::kNonFiniteInput;
+    if (options_.hold_in_free_space && f.isZero(0.0)) {
+      out.setZero();
+      if (energy_ > 0.0) energy_ *= leak_;
+      damping_ = 0.0;
+      return core::Status::kOk;
+    }
     const double dt = options_.period;
     double energy = (energy_ > 0.0 ? leak_ * energy_ : energy_) - f.dot(v) * dt;  // the observer, before the damper
     double alpha = 0.0;

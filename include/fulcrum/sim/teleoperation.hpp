@@ -23,6 +23,7 @@
 #include "fulcrum/core/status.hpp"
 #include "fulcrum/haptics/baselines.hpp"
 #include "fulcrum/haptics/compensator.hpp"
+#include "fulcrum/haptics/contact_model.hpp"
 #include "fulcrum/haptics/force_predictor.hpp"
 #include "fulcrum/haptics/passivity.hpp"
 #include "fulcrum/sim/delay_channel.hpp"
@@ -35,6 +36,14 @@ enum class TeleopScenario : std::uint8_t {
   kStiffnessStep,   ///< palpation; the tissue's stiffness steps by `step_factor` half-way
   kBeatingSurface,  ///< palpation of a surface moving ±`beat_amplitude` at `beat_hz`
   kIncision,        ///< a slow push through the rupture threshold, cutting, withdrawal
+  kTear,            ///< palpation; in the second press the tissue tears: k → `tear_factor`·k once the force reaches `tear_force`
+};
+
+/// The true tissue's law in the palpation scenarios (the local model does not know it).
+enum class TissueLaw : std::uint8_t {
+  kKelvinVoigt,   ///< f = k·δ + c·δ̇
+  kExponential,   ///< f = a·(e^{bδ} − 1) + c·δ̇, stiffening; a such that f(6 mm) = k·6 mm
+  kHuntCrossley,  ///< f = k·δ₀·(δ/δ₀)ⁿ·(1 + λ·δ̇), δ₀ = 6 mm
 };
 
 /// How the master displays force.
@@ -110,7 +119,15 @@ struct TeleopOptions {
   SlaveRobot slave;        ///< the slave
   double tissue_stiffness =
       1000;  ///< Kelvin–Voigt stiffness [N/m] (incision: the normal of K* when `incision_stiffness` is zero)
-  double tissue_damping = 2.0;     ///< Kelvin–Voigt damping [N·s/m]
+  double tissue_damping = 2.0;     ///< Kelvin–Voigt and exponential damping [N·s/m]
+  TissueLaw tissue_law = TissueLaw::kKelvinVoigt;  ///< the true law (palpation scenarios)
+  double exponential_rate = 300.0;  ///< exponential law: b [1/m]
+  double hunt_crossley_exponent = 1.5;  ///< Hunt–Crossley law: n
+  double hunt_crossley_damping = 1.0;   ///< Hunt–Crossley law: λ [s/m]
+  /// The true surface's offset from where the local model first puts it (0) [m], positive deeper.
+  double surface_offset = 0.0;
+  double tear_force = 2.0;   ///< tear: the force at which the tissue tears in the second press [N]
+  double tear_factor = 0.5;  ///< tear: the stiffness after the tear / before
   double step_factor = 1.5;        ///< stiffness step: k → factor·k at half time
   double beat_amplitude = 1.5e-3;  ///< beating surface: ± amplitude [m] (3 mm peak to peak)
   double beat_hz = 1.2;            ///< beating frequency [Hz]
@@ -122,6 +139,10 @@ struct TeleopOptions {
   /// The local palpation model's prior relative stiffness error (k̂ = (1 + e)·k): identified on
   /// another specimen; it adapts k̂, ĉ on line from the slave's reports.
   double model_error = -0.2;
+  /// The local palpation model's law and how it learns (surface re-location, change detection); its
+  /// prior is `model_error` off in stiffness, 2 N·s/m of damping, exponent 1, the surface at 0.
+  haptics::ContactLaw model_law = haptics::ContactLaw::kKelvinVoigt;
+  haptics::ContactAdaptationOptions contact{.exponent_sd = 0.3};  ///< the exponent adapts too (stiffening tissue)
   /// The incision model's relative error in K* and ε (it does not adapt): identified by the batch
   /// fit on the same tissue type (within 2 % in the identification test; 5 % assumed here).
   double incision_model_error = -0.05;
@@ -132,7 +153,10 @@ struct TeleopOptions {
   /// on a wave keeps the channel passive and damps the reflections a position-controlled slave and a
   /// one-cycle-late master would otherwise bounce between them; Niemeyer and Slotine).
   double wave_filter_hz = 10.0;
-  haptics::CompensatorOptions compensator{};  ///< ours: the compensator's filter and clamps
+  /// Ours: the compensator. The local model's structured adaptation (surface, stiffness, exponent)
+  /// does the correcting, so the additive correction is off (`max_correction` 0); with it on, its
+  /// delayed servo-lag bias adds energy (docs/haptics.md).
+  haptics::CompensatorOptions compensator{.max_correction = 0.0};
   haptics::PassivityOptions passivity{};      ///< ours and passivity-only: the passivity layer
 };
 
@@ -149,6 +173,10 @@ struct TeleopTrace {
   std::vector<double> stiffness;  ///< true Kelvin–Voigt stiffness [N/m] (0 in an incision)
   double round_trip = 0.0;        ///< the nominal round trip [s]
   double force_scale = 1.0;       ///< displayed force / environment force (the device's stiffness limit)
+  bool linear_tissue = true;      ///< Kelvin–Voigt truth: `stiffness` is the true k
+  double event_time = std::numeric_limits<double>::quiet_NaN();  ///< when the tissue tore [s] (NaN: it did not)
+  long model_changes = 0;         ///< ours: change detections of the local model
+  long model_relocations = 0;     ///< ours: surface re-locations of the local model
 };
 
 /// A run against the same run without delay.
@@ -163,6 +191,16 @@ struct TeleopMetrics {
   double hf_rms = 0.0;          ///< RMS of the displayed force above ~10 Hz [N]
   double hf_ratio = 0.0;        ///< hf_rms / the undelayed run's (stable: ≤ 2)
   double channel_energy = 0.0;  ///< net work of the displayed force on the hand [J] (> 0: active)
+  /// The net energy the display gave the hand (channel_energy) over the undelayed run's loading work
+  /// (Σ max(0, f·ẋ)·Δt: what the hand put into the display while pressing); ≤ 0.05: the display
+  /// gives back at most 5 % more than it took. (A moving surface does work of its own: there the
+  /// undelayed run's value is the reference.)
+  double energy_ratio = 0.0;
+  /// The largest |displayed force| while the master is more than 0.5 mm outside the true surface [N].
+  double free_air_force = 0.0;
+  /// Time from the tear until the displayed force stays within 20 % (+ 0.05 N) of the undelayed
+  /// display for 50 ms [s]; NaN without a tear, the remaining run if never.
+  double tear_time = std::numeric_limits<double>::quiet_NaN();
 };
 
 namespace detail {
@@ -172,48 +210,12 @@ struct TeleopCommand {
   double x = 0.0, v = 0.0, t = 0.0;
 };
 
-// The local Kelvin–Voigt model of the compensator: f = k̂·δ + ĉ·δ̇ for δ = x − s(t) > 0, and a
-// two-parameter RLS (forgetting 0.998) that adapts k̂, ĉ from the slave's (δ, δ̇, f) reports.
-class KelvinVoigtModel {
- public:
-  using Command = TeleopCommand;
-  using Force = Eigen::Matrix<double, 1, 1>;
-  KelvinVoigtModel(double k, double c, double amplitude, double hz)
-      : amplitude_(amplitude), omega_(2.0 * std::numbers::pi * hz) {
-    theta_ << k, c;
-    p_ = Eigen::Matrix2d::Identity();
-    p_(0, 0) = 1e6;  // k in N/m, c in N·s/m: a loose prior
-    p_(1, 1) = 1e2;
-  }
-  [[nodiscard]] double surface(double t) const noexcept { return amplitude_ * std::sin(omega_ * t); }
-  [[nodiscard]] double surfaceRate(double t) const noexcept {
-    return amplitude_ * omega_ * std::cos(omega_ * t);
-  }
-  [[nodiscard]] core::Status predict(const Command& c, Force& f) noexcept {
-    const double d = c.x - surface(c.t);
-    f(0) = d > 0.0 ? std::max(0.0, theta_(0) * d + theta_(1) * (c.v - surfaceRate(c.t))) : 0.0;
-    return core::Status::kOk;
-  }
-  // A slave report: its position x and velocity v at time t and the force it measured.
-  void adapt(double x, double v, double t, double f) noexcept {
-    const double d = x - surface(t), d_dot = v - surfaceRate(t);
-    if (!(d > 5e-4) || !std::isfinite(d_dot) || !std::isfinite(f)) return;
-    constexpr double kLambda = 0.998;
-    const Eigen::Vector2d phi(d, d_dot);
-    const Eigen::Vector2d pphi = p_ * phi;
-    const double denom = kLambda + phi.dot(pphi);
-    const Eigen::Vector2d gain = pphi / denom;
-    theta_ += gain * (f - phi.dot(theta_));
-    p_ = (p_ - gain * pphi.transpose()) / kLambda;
-    if (p_.trace() > 1e6) p_ *= 1e6 / p_.trace();  // no wind-up while not in contact-rich motion
-    theta_(0) = std::max(theta_(0), 0.0);
-    theta_(1) = std::max(theta_(1), 0.0);
-  }
-
- private:
-  Eigen::Vector2d theta_;
-  Eigen::Matrix2d p_;
-  double amplitude_, omega_;
+// A known periodic surface motion (the beating surface; zero amplitude otherwise): the local model
+// knows it, as one learned from earlier beats would, and sees positions relative to it.
+struct SurfaceMotion {
+  double amplitude = 0.0, omega = 0.0;
+  [[nodiscard]] double at(double t) const noexcept { return amplitude * std::sin(omega * t); }
+  [[nodiscard]] double rate(double t) const noexcept { return amplitude * omega * std::cos(omega * t); }
 };
 
 // The incision predictor on the tool axis: the blade at z = −x, the surface z = 0, normal +z.
@@ -237,24 +239,35 @@ class AxialIncisionModel {
   haptics::IncisionForcePredictor predictor_;
 };
 
-// Either local model behind one ForceModel.
+// Either local model behind one ForceModel: the adaptive contact model (positions relative to the
+// known surface motion) or the incision predictor.
 class TeleopModel {
  public:
   using Command = TeleopCommand;
   using Force = Eigen::Matrix<double, 1, 1>;
-  explicit TeleopModel(KelvinVoigtModel kv)
-      : kv_(kv), incision_(haptics::IncisionPredictorParams{}), is_incision_(false) {}
-  explicit TeleopModel(const haptics::IncisionPredictorParams& p)
-      : kv_(0, 0, 0, 1), incision_(p), is_incision_(true) {}
+  TeleopModel(const haptics::AdaptiveContactModel& contact, SurfaceMotion motion)
+      : contact_(contact), motion_(motion), incision_(haptics::IncisionPredictorParams{}), is_incision_(false) {}
+  TeleopModel(const haptics::AdaptiveContactModel& contact, const haptics::IncisionPredictorParams& p)
+      : contact_(contact), incision_(p), is_incision_(true) {}
   [[nodiscard]] core::Status predict(const Command& c, Force& f) noexcept {
-    return is_incision_ ? incision_.predict(c, f) : kv_.predict(c, f);
+    if (is_incision_) return incision_.predict(c, f);
+    return contact_.predict(relative(c.x, c.v, c.t), f);
   }
-  void adapt(double x, double v, double t, double f) noexcept {
-    if (!is_incision_) kv_.adapt(x, v, t, f);
+  // A slave report (position x, velocity v at time t, measured force f); true when the contact
+  // model detected a change and re-based.
+  bool adapt(double x, double v, double t, double f) noexcept {
+    if (is_incision_) return false;
+    haptics::ContactUpdate what{};
+    return contact_.report(relative(x, v, t), f, what) == core::Status::kThresholdReached;
   }
+  [[nodiscard]] const haptics::AdaptiveContactModel& contact() const noexcept { return contact_; }
 
  private:
-  KelvinVoigtModel kv_;
+  [[nodiscard]] haptics::ContactCommand relative(double x, double v, double t) const noexcept {
+    return {x - motion_.at(t), v - motion_.rate(t)};
+  }
+  haptics::AdaptiveContactModel contact_;
+  SurfaceMotion motion_;
   AxialIncisionModel incision_;
   bool is_incision_;
 };
@@ -339,6 +352,15 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
     throw InvalidInput("model_error", "must be > −1");
   if (!(o.incision_model_error > -1.0) || !std::isfinite(o.incision_model_error))
     throw InvalidInput("incision_model_error", "must be > −1");
+  if (!(o.exponential_rate > 0.0) || !std::isfinite(o.exponential_rate))
+    throw InvalidInput("exponential_rate", "must be positive and finite");
+  if (!(o.hunt_crossley_exponent >= 1.0) || !std::isfinite(o.hunt_crossley_exponent) ||
+      !(o.hunt_crossley_damping >= 0.0) || !std::isfinite(o.hunt_crossley_damping))
+    throw InvalidInput("hunt_crossley", "needs exponent >= 1 and damping >= 0, finite");
+  if (!std::isfinite(o.surface_offset) || std::abs(o.surface_offset) > 4e-3)
+    throw InvalidInput("surface_offset", "must be finite and within ±4 mm (the operator starts 5 mm above)");
+  if (!(o.tear_factor > 0.0) || !std::isfinite(o.tear_factor) || !(o.tear_force > 0.0) || !std::isfinite(o.tear_force))
+    throw InvalidInput("tear", "needs a positive, finite force and factor");
 
   using F1 = Eigen::Matrix<double, 1, 1>;
   const double dt = o.period;
@@ -368,12 +390,17 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
   const bool beating = o.scenario == TeleopScenario::kBeatingSurface;
   const double amplitude = beating ? o.beat_amplitude : 0.0;
   // The truth, and the local model with the prior error.
-  detail::KelvinVoigtModel truth_kv(o.tissue_stiffness, o.tissue_damping, amplitude, o.beat_hz);
+  const detail::SurfaceMotion motion{amplitude, 2.0 * std::numbers::pi * o.beat_hz};
   haptics::IncisionForcePredictor truth_incision(detail::incisionParams(o, 1.0));
+  haptics::ContactParams prior;
+  prior.law = o.model_law;
+  prior.stiffness = (1.0 + o.model_error) * o.tissue_stiffness;
+  prior.damping = o.model_law == haptics::ContactLaw::kKelvinVoigt ? 2.0 : 0.4;  // c [N·s/m] or λ [s/m]
+  const haptics::AdaptiveContactModel contact(prior, o.contact);
   detail::TeleopModel model =
-      incision ? detail::TeleopModel(detail::incisionParams(o, 1.0 + o.incision_model_error))
-               : detail::TeleopModel(detail::KelvinVoigtModel((1.0 + o.model_error) * o.tissue_stiffness,
-                                                              o.tissue_damping, amplitude, o.beat_hz));
+      incision ? detail::TeleopModel(contact, detail::incisionParams(o, 1.0 + o.incision_model_error))
+               : detail::TeleopModel(contact, motion);
+  const double exp_scale = o.tissue_stiffness * 6e-3 / std::expm1(o.exponential_rate * 6e-3);
   haptics::DelayCompensator<detail::TeleopModel> compensator(model, o.compensator);
   haptics::PassivityOptions po = o.passivity;
   po.period = dt;
@@ -386,6 +413,8 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
   tr.round_trip = o.network.round_trip;
   const double k0 = incision ? detail::incisionParams(o, 1.0).contact_stiffness(2, 2) : o.tissue_stiffness;
   tr.force_scale = std::min(1.0, o.device.renderable_stiffness / k0);
+  tr.linear_tissue = !incision && o.tissue_law == TissueLaw::kKelvinVoigt;
+  bool torn = false;
   for (auto* v : {&tr.time, &tr.x_master, &tr.v_master, &tr.x_slave, &tr.f_display, &tr.f_tissue, &tr.surface,
                   &tr.stiffness})
     v->reserve(cycles);
@@ -411,8 +440,9 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
       // A baseline refuses an echo older than its newest (kStale): it keeps the newest, as intended.
       (void)raw.measurement(bp.echo, f);
       (void)lowpass.measurement(bp.echo, f);
-      if (compensator.measurement(bp.echo, f) == core::Status::kOk) {
-        compensator.model().adapt(bp.x, bp.v, bp.t, bp.force);
+      if (compensator.measurement(bp.echo, f) == core::Status::kOk &&
+          compensator.model().adapt(bp.x, bp.v, bp.t, bp.force)) {
+        compensator.resetCorrection();  // re-based: the remembered predictions are the old model's
       }
       if (bp.echo > wave_stamp_master) {
         wave_stamp_master = bp.echo;
@@ -478,10 +508,11 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
       }
     }
     // Tissue force on the slave.
-    const double surface = truth_kv.surface(t);
+    const double surface = o.surface_offset + motion.at(t);
     double k_true = o.tissue_stiffness;
     if (o.scenario == TeleopScenario::kStiffnessStep && t >= 0.5 * scenarioDuration(o.scenario))
       k_true *= o.step_factor;
+    if (torn) k_true *= o.tear_factor;
     double f_tissue = 0.0;
     if (incision) {
       haptics::BladeState b;
@@ -490,9 +521,27 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
       Eigen::Vector3d f;
       if (truth_incision.predict(b, f) == core::Status::kOk) f_tissue = f.z();
     } else {
-      const double d = xs - surface;
-      f_tissue =
-          d > 0.0 ? std::max(0.0, k_true * d + o.tissue_damping * (vs - truth_kv.surfaceRate(t))) : 0.0;
+      const double d = xs - surface, d_dot = vs - motion.rate(t);
+      if (d > 0.0) {
+        switch (o.tissue_law) {
+          case TissueLaw::kKelvinVoigt:
+            f_tissue = k_true * d + o.tissue_damping * d_dot;
+            break;
+          case TissueLaw::kExponential:
+            f_tissue = (k_true / o.tissue_stiffness) * exp_scale * std::expm1(o.exponential_rate * d) + o.tissue_damping * d_dot;
+            break;
+          case TissueLaw::kHuntCrossley:
+            f_tissue = k_true * 6e-3 * std::pow(d / 6e-3, o.hunt_crossley_exponent) * (1.0 + o.hunt_crossley_damping * d_dot);
+            break;
+        }
+        f_tissue = std::max(0.0, f_tissue);
+      }
+      // The tear: in the second press (after the first press's period), once the force reaches
+      // tear_force; it acts from the next cycle on.
+      if (o.scenario == TeleopScenario::kTear && !torn && t >= 2.0 / rate && f_tissue >= o.tear_force) {
+        torn = true;
+        tr.event_time = t;
+      }
     }
     const double f_meas = f_tissue + (o.slave.sensor_noise > 0.0 ? noise(rng) : 0.0);
     double wave_back = 0.0;
@@ -508,12 +557,14 @@ inline TeleopTrace simulateTeleoperation(const TeleopOptions& o) {
     tr.x_slave.push_back(xs);
     tr.f_tissue.push_back(f_tissue);
     tr.surface.push_back(surface);
-    tr.stiffness.push_back(incision ? 0.0 : k_true);  // 0: not a Kelvin–Voigt tissue
+    tr.stiffness.push_back(incision ? 0.0 : k_true);  // 0: an incision (no one stiffness)
     // Slave dynamics: critically damped position control with velocity feed-forward.
     const double as = omega * omega * (x_cmd - xs) + 2.0 * omega * (v_cmd - vs);
     vs += as * dt;
     xs += vs * dt;
   }
+  tr.model_changes = compensator.model().contact().changes();
+  tr.model_relocations = compensator.model().contact().relocations();
   return tr;
 }
 
@@ -539,35 +590,56 @@ inline TeleopMetrics compareTeleoperation(const TeleopTrace& run, const TeleopTr
     }
     return std::sqrt(s / static_cast<double>(n - 2 * h));
   };
-  double se = 0.0, peak = 0.0, peak_ref = 0.0, energy = 0.0;
+  double se = 0.0, peak = 0.0, peak_ref = 0.0, energy = 0.0, loading = 0.0;
   // Perceived stiffness: least squares f = K·δ + b over the samples indenting more than 0.5 mm, with
-  // δ the master's indentation; for a stiffness step, the second half only. Ratio to the true k.
-  double sdd = 0, sd = 0, sf = 0, sdf = 0, cnt = 0, k_true = 0;
-  const std::size_t half = n / 2;
-  const bool step = run.stiffness.front() != run.stiffness.back();
+  // δ the master's indentation; when the stiffness changes (a step, a tear), over the samples with
+  // the final stiffness only. Ratio to the true k as rendered for a Kelvin–Voigt tissue, to the
+  // undelayed run's slope for the others.
+  const bool changes = run.stiffness.front() != run.stiffness.back();
+  const auto slope = [&](const TeleopTrace& tr) {
+    double sdd = 0, sd = 0, sf = 0, sdf = 0, cnt = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d = tr.x_master[i] - tr.surface[i];
+      if (d > 5e-4 && (!changes || tr.stiffness[i] == tr.stiffness.back()) && tr.stiffness[i] > 0.0) {
+        sdd += d * d;
+        sd += d;
+        sf += tr.f_display[i];
+        sdf += d * tr.f_display[i];
+        cnt += 1;
+      }
+    }
+    const double det = cnt * sdd - sd * sd;
+    return (cnt > 10 && det > 0.0) ? (cnt * sdf - sd * sf) / det : 0.0;
+  };
   for (std::size_t i = 0; i < n; ++i) {
     const double e = run.f_display[i] - reference.f_display[i];
     se += e * e;
     peak = std::max(peak, run.f_tissue[i]);
     peak_ref = std::max(peak_ref, reference.f_tissue[i]);
     energy += -run.f_display[i] * run.v_master[i] * dt;
-    const double d = run.x_master[i] - run.surface[i];
-    if (d > 5e-4 && (!step || i >= half) && (run.stiffness[i] > 0.0)) {
-      sdd += d * d;
-      sd += d;
-      sf += run.f_display[i];
-      sdf += d * run.f_display[i];
-      cnt += 1;
-      k_true = run.stiffness[i];
-    }
+    loading += std::max(0.0, reference.f_display[i] * reference.v_master[i]) * dt;
+    if (run.x_master[i] < run.surface[i] - 5e-4) m.free_air_force = std::max(m.free_air_force, std::abs(run.f_display[i]));
   }
   m.force_rmse = std::sqrt(se / static_cast<double>(n));
-  const double det = cnt * sdd - sd * sd;
   if (run.stiffness.back() == 0.0) {
     m.stiffness_ratio = std::numeric_limits<double>::quiet_NaN();  // an incision has no one stiffness
+  } else if (run.linear_tissue) {
+    m.stiffness_ratio = slope(run) / (run.force_scale * run.stiffness.back());
   } else {
-    m.stiffness_ratio =
-        (cnt > 10 && det > 0.0) ? ((cnt * sdf - sd * sf) / det) / (run.force_scale * k_true) : 0.0;
+    const double ref = slope(reference);
+    m.stiffness_ratio = ref > 0.0 ? slope(run) / ref : 0.0;
+  }
+  m.energy_ratio = loading > 0.0 ? energy / loading : 0.0;
+  if (std::isfinite(run.event_time)) {
+    const auto first = static_cast<std::size_t>(std::llround(run.event_time / dt));
+    const auto hold = static_cast<std::size_t>(std::llround(0.05 / dt));
+    std::size_t within = 0, i = first;
+    for (; i < n; ++i) {
+      const bool close = std::abs(run.f_display[i] - reference.f_display[i]) <= 0.2 * std::abs(reference.f_display[i]) + 0.05;
+      within = close ? within + 1 : 0;
+      if (within >= hold) break;
+    }
+    m.tear_time = static_cast<double>((i < n ? i + 1 - hold : n) - first) * dt;
   }
   m.peak_ratio = peak_ref > 0.0 ? peak / peak_ref : 0.0;
   const auto lag = static_cast<std::size_t>(std::llround(0.5 * run.round_trip / dt));
