@@ -114,7 +114,7 @@ if(FULCRUM_BUILD_TESTS)
 endif()
 
 # The main demo: the four-arm system on simulated hardware over UDP loopback (README's first command).
-fulcrum_add_example(fulcrum-demo MODULES drivers skill haptics net trajectory vision sim
+fulcrum_add_example(fulcrum-demo MODULES drivers skill haptics fem net trajectory vision sim
   SOURCES system/demo_main.cpp system/demo_incision.cpp system/demo_knot_tying.cpp system/demo_vision.cpp)
 target_compile_definitions(fulcrum-demo PRIVATE FULCRUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(FULCRUM_BUILD_TESTS)

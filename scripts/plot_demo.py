@@ -84,8 +84,8 @@ def incision(out):
         axs.set_aspect("equal")
         axs.set_xlabel("across the cut [mm]")
         axs.set_ylabel("height [mm]")
-        axs.set_title(f"the XFEM tissue after the cut: deformed section\nat the cut's middle (x = {1e3 * x0:.1f} mm), "
-                      "true scale; retracted 0.8 mm each side", fontsize=9)
+        axs.set_title(f"the XFEM tissue after the cut (sides retracted\n0.8 mm): section at x = {1e3 * x0:.1f} mm, "
+                      "true scale", fontsize=9)
     fig.tight_layout()
     fig.savefig(out + "/demo_a_incision.png", dpi=110)
     plt.close(fig)

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "fulcrum/haptics/baselines.hpp"
+#include "fulcrum/haptics/change_detector.hpp"
 #include "fulcrum/haptics/compensator.hpp"
 #include "fulcrum/haptics/contact_model.hpp"
 #include "fulcrum/haptics/force_predictor.hpp"

@@ -13,8 +13,10 @@
 #include <gtest/gtest.h>
 
 #include "allocation_guard.hpp"
+#include "fulcrum/haptics/change_detector.hpp"
 #include "fulcrum/haptics/compensator.hpp"
 #include "fulcrum/haptics/contact_model.hpp"
+#include "fulcrum/haptics/force_predictor.hpp"
 #include "fulcrum/haptics/passivity.hpp"
 #include "fulcrum/haptics/recursive_least_squares.hpp"
 #include "test_support.hpp"
@@ -316,6 +318,58 @@ TEST(PassivityFreeSpace, HoldsTheDebtInsteadOfDraggingTheHand) {
   for (int i = 0; i < 100; ++i) ASSERT_NE(old.filter(V(10.0), V(0.05), out), Status::kNonFiniteInput);
   ASSERT_NE(old.filter(V(0.0), V(-0.1), out), Status::kNonFiniteInput);
   EXPECT_GT(out(0), 0.0);  // without the rule the damper acts on the hand in free space
+}
+
+}  // namespace
+}  // namespace fulcrum::haptics
+
+namespace fulcrum::haptics {
+namespace {
+
+TEST(CusumDetector, FiresOnAStepNotOnNoise) {
+  CusumDetector c;  // κ = 1, h = 10
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n01;
+  for (int i = 0; i < 100000; ++i) ASSERT_EQ(c.update(n01(rng)), CusumDetector::Change::kNone) << i;
+  int samples = 0;
+  CusumDetector::Change change = CusumDetector::Change::kNone;
+  while (change == CusumDetector::Change::kNone && samples < 20) {
+    change = c.update(-5.0 + n01(rng));
+    ++samples;
+  }
+  EXPECT_EQ(change, CusumDetector::Change::kDown);
+  EXPECT_LE(samples, 5);
+  EXPECT_EQ(c.low(), 0.0);  // it restarted
+  EXPECT_EQ(c.update(std::numeric_limits<double>::quiet_NaN()), CusumDetector::Change::kNone);
+  EXPECT_EQ(c.high(), 0.0);
+}
+
+TEST(IncisionRebase, OnlyWhileIndentingAndTheResidualIsThere) {
+  IncisionPredictorParams p;  // surface at z = 0, normal +z, K* 1000 N/m, rupture 3 N
+  IncisionForcePredictor model(p);
+  BladeState b;
+  b.position = Eigen::Vector3d(0, 0, 0.001);  // above the surface
+  EXPECT_EQ(model.rebaseRupture(b), Status::kInvalidArgument);
+  Eigen::Vector3d f;
+  ASSERT_EQ(model.predict(b, f), Status::kOk);
+  b.position.z() = -0.001;  // 1 mm in: 1 N, not pierced
+  ASSERT_EQ(model.predict(b, f), Status::kOk);
+  ASSERT_EQ(model.stage(), IncisionStage::kIndentation);
+  BladeState bad = b;
+  bad.velocity.x() = NAN;
+  EXPECT_EQ(model.rebaseRupture(bad), Status::kNonFiniteInput);
+  EXPECT_EQ(model.stage(), IncisionStage::kIndentation);
+  ASSERT_EQ(model.rebaseRupture(b), Status::kOk);
+  EXPECT_EQ(model.stage(), IncisionStage::kRupture);
+  EXPECT_EQ(model.rupturePoint(), b.position);
+  EXPECT_EQ(model.rebaseRupture(b), Status::kInvalidArgument);  // pierced already
+  // The compensator shows the residual a detector watches: measured − the stored prediction.
+  DelayCompensator<IncisionForcePredictor> comp(IncisionForcePredictor(p), CompensatorOptions{});
+  Eigen::Vector3d shown;
+  ASSERT_EQ(comp.command(1, b, shown), Status::kOk);
+  ASSERT_EQ(comp.measurement(1, Eigen::Vector3d(0, 0, 0.2)), Status::kOk);
+  EXPECT_TRUE(comp.lastMatchedPrediction().isApprox(shown));
+  EXPECT_TRUE(comp.lastResidual().isApprox(Eigen::Vector3d(0, 0, 0.2) - shown));
 }
 
 }  // namespace

@@ -74,6 +74,8 @@ class DelayCompensator {
     stale_cycles_ = static_cast<long>(std::ceil(options.stale_after / options.period));
     correction_.setZero();
     target_.setZero();
+    residual_.setZero();
+    matched_prediction_.setZero();
   }
 
   /// One haptic cycle: predicts the force for `command`, remembers it under `stamp` (strictly
@@ -122,7 +124,9 @@ class DelayCompensator {
     if (matched_any_ && stamp <= matched_) return core::Status::kStale;
     const Force* predicted = find(stamp);
     if (predicted == nullptr) return core::Status::kStale;
-    target_ = (measured - *predicted).cwiseMax(-Force::Constant(options_.max_correction)).cwiseMin(Force::Constant(options_.max_correction));
+    residual_ = measured - *predicted;
+    matched_prediction_ = *predicted;
+    target_ = residual_.cwiseMax(-Force::Constant(options_.max_correction)).cwiseMin(Force::Constant(options_.max_correction));
     matched_ = stamp;
     matched_any_ = true;
     since_match_ = 0;
@@ -140,6 +144,12 @@ class DelayCompensator {
       matched_any_ = true;
     }
   }
+
+  /// The last matched measurement's residual, measured − the prediction stored for its command [N]
+  /// (zero before the first): what a change detector watches (`CusumDetector`).
+  [[nodiscard]] const Force& lastResidual() const noexcept { return residual_; }
+  /// The prediction that the last matched measurement was compared with [N].
+  [[nodiscard]] const Force& lastMatchedPrediction() const noexcept { return matched_prediction_; }
 
   /// The current correction (displayed − model before the contact gate) [N].
   [[nodiscard]] const Force& correction() const noexcept { return correction_; }
@@ -177,7 +187,7 @@ class DelayCompensator {
   bool matched_any_ = false;
   long since_match_ = 0, stale_cycles_ = 0;
   double gain_ = 0.0;
-  Force correction_, target_;
+  Force correction_, target_, residual_, matched_prediction_;
 };
 
 }  // namespace fulcrum::haptics

@@ -16,6 +16,7 @@
 
 #include "fulcrum/core/invalid_input.hpp"
 #include "fulcrum/core/status.hpp"
+#include "fulcrum/haptics/change_detector.hpp"
 #include "fulcrum/haptics/recursive_least_squares.hpp"
 
 namespace fulcrum::haptics {
@@ -138,14 +139,16 @@ struct ContactCommand {
 /// - **Re-location**: a report showing contact (f ≥ `contact_force`) where the model predicts
 ///   (almost) none, or no contact where it predicts some, moves the surface to where the report's
 ///   force puts it (the law inverted at the current k, c, n).
-/// - **Change detection**: a two-sided CUSUM on the weighted residual (drift κ, threshold h), once
-///   the model has converged (`change_warmup` steps). When it fires, the stiffness is scaled so that
-///   the model reproduces the report (on a report deeper than `rebase_min_depth`; a tear to half the
-///   stiffness is re-based in about 3 reports), the covariance returns to the prior and the test
-///   restarts.
+/// - **Change detection**: a `CusumDetector` on the weighted residual (drift κ, threshold h; after
+///   `change_warmup` steps, 0 by default). When it fires, the stiffness is scaled so that the model
+///   reproduces the report — on a report deeper than `rebase_min_depth`; on a shallower one the
+///   surface is re-located instead — the covariance returns to the prior and the test restarts. A
+///   tear to half the stiffness is re-based within a few reports.
+/// What the reports change reaches the rendered law (`rendered()`) at once when it lowers the force
+/// and over `rise_cycles` when it raises it (not while the command withdraws).
 ///
-/// A `ForceModel` (`Command` = `ContactCommand`, `Force` = a 1-vector): `predict` is const in
-/// effect, `report` adapts. noexcept and allocation-free.
+/// A `ForceModel` (`Command` = `ContactCommand`, `Force` = a 1-vector): `predict` renders one cycle,
+/// `report` adapts. noexcept and allocation-free.
 class AdaptiveContactModel {
  public:
   using Command = ContactCommand;              ///< for `DelayCompensator`
@@ -181,6 +184,7 @@ class AdaptiveContactModel {
     positive(o_.change_drift, "ContactAdaptationOptions.change_drift");
     positive(o_.change_threshold, "ContactAdaptationOptions.change_threshold");
     nonneg(o_.change_warmup, "ContactAdaptationOptions.change_warmup");
+    cusum_ = CusumDetector(CusumOptions{o_.change_drift, o_.change_threshold});
     nonneg(o_.rebase_min_depth, "ContactAdaptationOptions.rebase_min_depth");
     nonneg(o_.rise_cycles, "ContactAdaptationOptions.rise_cycles");
     rise_ = o_.rise_cycles > 0.0 ? 1.0 - std::exp(-1.0 / o_.rise_cycles) : 1.0;
@@ -245,7 +249,7 @@ class AdaptiveContactModel {
     if (o_.relocate && ((shows && predicted < 0.5 * o_.contact_force) || (!shows && measured < 0.5 * o_.contact_force && expects))) {
       p_.surface = at.x - depthFor(std::max(measured, 0.0), at.v);
       rls_.setEstimate(theta());
-      cusum_hi_ = cusum_lo_ = 0.0;
+      cusum_.reset();
       since_reset_ = 0;
       ++relocations_;
       what = ContactUpdate::kRelocated;
@@ -257,9 +261,7 @@ class AdaptiveContactModel {
     const double e = measured - predicted;
     residual_ = e * weight;
     if (o_.detect_changes && static_cast<double>(since_reset_) >= o_.change_warmup) {
-      cusum_hi_ = std::max(0.0, cusum_hi_ + residual_ - o_.change_drift);
-      cusum_lo_ = std::max(0.0, cusum_lo_ - residual_ - o_.change_drift);
-      if (cusum_hi_ > o_.change_threshold || cusum_lo_ > o_.change_threshold) {
+      if (cusum_.update(residual_) != CusumDetector::Change::kNone) {
         rebase(at, measured, d);
         what = ContactUpdate::kRebased;
         return core::Status::kThresholdReached;
@@ -337,7 +339,7 @@ class AdaptiveContactModel {
     }
     rls_.setEstimate(theta());
     rls_.setCovariance(P0_);
-    cusum_hi_ = cusum_lo_ = 0.0;
+    cusum_.reset();
     since_reset_ = 0;
     ++changes_;
   }
@@ -360,7 +362,8 @@ class AdaptiveContactModel {
   bool confirmed_ = false;
   Eigen::Matrix4d P0_;
   RecursiveLeastSquares<double, 4> rls_;
-  double cusum_hi_ = 0.0, cusum_lo_ = 0.0, residual_ = 0.0;
+  CusumDetector cusum_;
+  double residual_ = 0.0;
   long adaptations_ = 0, relocations_ = 0, changes_ = 0, since_reset_ = 0;
 };
 

@@ -201,6 +201,21 @@ class IncisionForcePredictor {
     params_.cutting = p;
     return core::Status::kOk;
   }
+  /// The tissue has pierced although the model did not say so — a change detector on the delayed
+  /// reports saw the force drop (`CusumDetector` on the compensator's `lastResidual()`): re-base
+  /// the stage machine at once, as if the rupture threshold had been reached at `blade` now.
+  /// @param blade the blade's current state
+  /// @return `kNonFiniteInput` (nothing changed); `kInvalidArgument` unless the model is indenting
+  ///         (nothing changed: it has pierced already, or is not in contact)
+  [[nodiscard]] core::Status rebaseRupture(const BladeState& blade) noexcept {
+    if (!blade.position.allFinite() || !blade.velocity.allFinite()) return core::Status::kNonFiniteInput;
+    if (stage_ != IncisionStage::kIndentation) return core::Status::kInvalidArgument;
+    stage_ = IncisionStage::kRupture;
+    rupture_point_ = blade.position;
+    cut_length_ = 0.0;
+    return core::Status::kOk;
+  }
+
   /// Back to approach, forgetting the cut (a new incision).
   void reset() noexcept {
     stage_ = IncisionStage::kApproach;
