@@ -139,12 +139,10 @@ class LiveTissue {
       u_(3 * static_cast<Eigen::Index>(n) + 1) = (n < left_count_ ? -0.0008 : 0.0008) * ramp;
     const Vector3d b = toBody(blade);
     constexpr double kTop = 0.014;
-    // The sweep goes to the body in the incision's plane y = 13.5 mm: a sweep that wanders out of
-    // its plane by even 1e-5 m (the executed tip does) is classified as cutting no element at all
-    // by the fem module today — found here, left for the fem module (see docs/system.md).
-    constexpr double kPlane = 0.0135;
+    // The executed tip, as it is: it wanders ~1e-5 m off the incision's plane (fem's classification
+    // takes such sweeps since this demo found that it did not).
     if (pierced && b.z() < kTop && (cut_segments_ == 0 || b.x() > last_cut_x_ + 5e-4)) {
-      blade_.addBladeSegment(Vector3d(b.x(), kPlane, b.z()), Vector3d(b.x(), kPlane, kTop + 0.01));
+      blade_.addBladeSegment(b, Vector3d(b.x(), b.y(), kTop + 0.01));
       if (cut_segments_ == 0) first_cut_x_ = b.x();
       last_cut_x_ = b.x();
       ++cut_segments_;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <random>
@@ -825,6 +826,33 @@ void failedCutChangesNothing() {
 }
 TEST(Xfem, FailedCutChangesNothingCholmod) { failedCutChangesNothing<CholmodLdlt>(); }
 TEST(Xfem, FailedCutChangesNothingEigen) { failedCutChangesNothing<EigenLdlt>(); }
+
+// A blade never sweeps a perfect plane: the executed tip of fulcrum-demo's incision wanders by
+// ~1e-5 m across it. With the crossing tolerance at 1e-9 of the element size a sweep wandering by
+// 1 µm cut no element at all (every crossing a few µm off the triangulated sweep counted as "beyond
+// the surface"); at 5 % of the size a zig-zag of ±20 µm cuts as the flat sweep does.
+TEST(Xfem, AWavySweepCutsLikeAFlatOne) {
+  const TetMesh mesh = makeBox(20, 12, 7, Eigen::Vector3d(0.040, 0.024, 0.014), TetPattern::kSix);
+  std::vector<int> fixed;
+  for (int i = 0; i < mesh.nodeCount(); ++i)
+    if (mesh.nodes[static_cast<std::size_t>(i)].z() < 1e-9) fixed.push_back(i);
+  BodyOptions o;
+  o.scheme = TimeScheme::kStatic;
+  const auto cutElements = [&](double wobble) {
+    XfemBody<> body(mesh, fixed, {}, o);
+    CutSurface blade;
+    for (int k = 0; k < 30; ++k) {
+      const double x = 0.0097 + 6e-4 * k, y = 0.0135 + wobble * std::sin(1.7 * k);
+      blade.addBladeSegment(Eigen::Vector3d(x, y, 0.005), Eigen::Vector3d(x, y, 0.024));
+      (void)body.cut(blade);
+    }
+    return body.enrichment().cutElementCount();
+  };
+  const int flat = cutElements(0.0), wavy = cutElements(2e-5);
+  std::printf("cut elements: flat sweep %d, sweep wandering ±20 µm %d\n", flat, wavy);
+  EXPECT_GT(flat, 100);
+  EXPECT_GE(wavy, 0.8 * flat);
+}
 
 }  // namespace
 }  // namespace fulcrum::fem

@@ -224,7 +224,9 @@ class Enrichment {
         phi(a) = phi_[static_cast<std::size_t>(t[a])];
       }
       ElementCut c;
-      c.kind = surface.classify(x, phi, 1e-9 * h_);
+      // An edge crossing within 5 % of the element size of the sweep counts as on it: a real blade
+      // does not sweep a plane, and at 1e-9 of the size a sweep wandering by 1 µm cut no element.
+      c.kind = surface.classify(x, phi, 5e-2 * h_);
       if (c.kind == CutKind::kCut) {
         c.fraction = positiveVolumeFraction(phi);
         c.negative_fraction = positiveVolumeFraction(-phi);
