@@ -108,7 +108,7 @@ class DelayCompensator {
     }
     // In contact only, and at most the model's own force: never a force of the correction alone.
     const double model = f.norm(), c = correction_.norm();
-    displayed = c <= model ? Force(f + correction_) : Force(f + correction_ * (model / c));
+    displayed = f + (c <= model ? 1.0 : model / c) * correction_;
     return core::Status::kOk;
   }
 

@@ -52,11 +52,15 @@ struct ContactParams {
 }
 
 namespace detail {
+// The law's elastic shape g(δ) = δ₀·(δ/δ₀)ⁿ for a penetration δ > 0 (δ itself for n = 1).
+inline double contactShape(const ContactParams& p, double d) noexcept {
+  return p.exponent == 1.0 ? d : p.reference_depth * std::pow(d / p.reference_depth, p.exponent);
+}
 // The law for valid parameters and finite x, v: f ≥ 0 (a tissue only pushes).
 inline double contactLaw(const ContactParams& p, double x, double v) noexcept {
   const double d = x - p.surface;
   if (!(d > 0.0)) return 0.0;
-  const double g = p.exponent == 1.0 ? d : p.reference_depth * std::pow(d / p.reference_depth, p.exponent);
+  const double g = contactShape(p, d);
   const double f = p.law == ContactLaw::kKelvinVoigt ? p.stiffness * g + p.damping * v
                                                      : p.stiffness * g * (1.0 + p.damping * v);
   return std::max(0.0, f);
@@ -227,9 +231,7 @@ class AdaptiveContactModel {
     if (!std::isfinite(at.x) || !std::isfinite(at.v) || !std::isfinite(measured)) return core::Status::kNonFiniteInput;
     what = ContactUpdate::kNone;
     const core::Status s = step(at, measured, what);
-    // What lowers the force acts at once.
-    shown_.stiffness = std::min(shown_.stiffness, p_.stiffness);
-    shown_.surface = std::max(shown_.surface, p_.surface);
+    lower();  // what lowers the force acts at once, before the next predict
     return s;
   }
 
@@ -302,9 +304,8 @@ class AdaptiveContactModel {
   }
   // ∂f/∂θ at a report in contact (d > 0).
   Vector4 jacobian(const Command& at, double d) const noexcept {
-    const double n = p_.exponent, d0 = p_.reference_depth;
-    const double g = n == 1.0 ? d : d0 * std::pow(d / d0, n);
-    const double k = p_.stiffness, log_ratio = std::log(d / d0);
+    const double n = p_.exponent, g = detail::contactShape(p_, d);
+    const double k = p_.stiffness, log_ratio = std::log(d / p_.reference_depth);
     Vector4 J;
     if (p_.law == ContactLaw::kKelvinVoigt) {
       J << k * g, at.v, -k * n * g / d * kL, k * g * log_ratio;
@@ -328,8 +329,7 @@ class AdaptiveContactModel {
   }
   // The change detector fired: the stiffness that reproduces this report, the prior's covariance.
   void rebase(const Command& at, double measured, double d) noexcept {
-    const double n = p_.exponent, d0 = p_.reference_depth;
-    const double g = n == 1.0 ? d : d0 * std::pow(d / d0, n);
+    const double g = detail::contactShape(p_, d);
     const double k = p_.law == ContactLaw::kKelvinVoigt ? (measured - p_.damping * at.v) / g
                                                         : measured / (g * std::max(0.1, 1.0 + p_.damping * at.v));
     if (d < o_.rebase_min_depth) {
@@ -344,13 +344,17 @@ class AdaptiveContactModel {
     ++changes_;
   }
 
+  // The rendered law takes at once what lowers the force: a softer law, a deeper surface.
+  void lower() noexcept {
+    shown_.stiffness = std::min(shown_.stiffness, p_.stiffness);
+    shown_.surface = std::max(shown_.surface, p_.surface);
+  }
   // The rendered law follows the estimate: what raises the force by `rise_` per cycle, and not
   // while the command withdraws from contact.
   void follow(const Command& c) noexcept {
     shown_.damping = p_.damping;
     shown_.exponent = p_.exponent;
-    shown_.stiffness = std::min(shown_.stiffness, p_.stiffness);
-    shown_.surface = std::max(shown_.surface, p_.surface);
+    lower();
     if (c.v < 0.0 && c.x > shown_.surface) return;  // withdrawing from contact: hold
     shown_.stiffness += rise_ * (p_.stiffness - shown_.stiffness);
     shown_.surface += rise_ * (p_.surface - shown_.surface);
