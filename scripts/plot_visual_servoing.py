@@ -70,7 +70,9 @@ def main():
 
     ax = fig.add_subplot(2, 2, 3)
     for config, style in (("switching", "tab:red"), ("pbvs_only", "tab:blue"), ("switching_0.5px", "tab:orange"),
-                          ("switching_30deg", "tab:purple"), ("pbvs_only_30deg", "tab:cyan")):
+                          ("switching_stereo5deg", "tab:green"), ("stereo5deg_unrefined", "tab:olive"),
+                          ("switching_30deg_10mm", "tab:purple"), ("30deg_10mm_unrecovered", "tab:pink"),
+                          ("pbvs_only_30deg_10mm", "tab:cyan")):
         e = sorted(mc.get(config, []))
         if e:
             ax.semilogx(e, [(i + 1) / len(e) for i in range(len(e))], color=style, label=config)

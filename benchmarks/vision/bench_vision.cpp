@@ -1,6 +1,7 @@
 // vision: point interaction, stereo 4×6 stack, the generic SVD law, the structured one-point stereo
 // law. ViSP's vpFeaturePoint::interaction and vpServo::computeControlLaw run in the same binary
 // (bench_visp.cpp, built as C++17).
+#include <cmath>
 #include <benchmark/benchmark.h>
 
 #include "bench_support.hpp"
@@ -84,34 +85,54 @@ void BM_StructuredStereoLaw(benchmark::State& state) {
 }
 BENCHMARK(BM_StructuredStereoLaw);
 
-// One cycle of the PBVS → IBVS servo in IBVS: normalise four pixels (iterative undistortion),
-// triangulate the target, the one-point stereo law, continuity and saturation.
-void BM_SwitchingServoStep(benchmark::State& state) {
+// The endoscope of the servo benchmarks: barrel distortion, the verged 5.5 mm stereo pair.
+StereoRig<double> servoRig() {
   StereoRig<double> rig;
   rig.left.k1 = rig.right.k1 = -0.25;
   rig.T_R_L = extrinsics();
+  return rig;
+}
+
+// One cycle of the PBVS → IBVS servo in IBVS: normalise four pixels (iterative undistortion),
+// triangulate the target, the one-point stereo law, continuity and saturation. Arg 0: the tool stands
+// still (the on-line corrections have nothing new); arg 1: the servo's worst frame, the tool seen at a
+// new place every frame, so the stereo refiner runs its three Gauss–Newton steps over a full ring of 64
+// observations and the registration its umeyama fit over 64 pairs.
+void BM_SwitchingServoStep(benchmark::State& state) {
+  const bool moving = state.range(0) != 0;
+  const StereoRig<double> rig = servoRig();
   SwitchingServo<double> servo(rig, SwitchingOptions<double>{});
   ServoMeasurement<double> m;
-  m.tool_in_camera << 0.004, 0.002, 0.09;
-  (void)rig.left.project(m.tool_in_camera, m.tool_left);
-  (void)rig.right.project(Eigen::Vector3d(rig.T_R_L * m.tool_in_camera), m.tool_right);
+  auto seeTool = [&](const Eigen::Vector3d& p) {
+    m.tool_in_camera = p;
+    (void)rig.left.project(m.tool_in_camera, m.tool_left);
+    (void)rig.right.project(Eigen::Vector3d(rig.T_R_L * m.tool_in_camera), m.tool_right);
+  };
+  seeTool(Eigen::Vector3d(0.004, 0.002, 0.09));
   const Eigen::Vector3d target(0.0, 0.0, 0.088);
   (void)rig.left.project(target, m.target_left);
   (void)rig.right.project(Eigen::Vector3d(rig.T_R_L * target), m.target_right);
   m.tool_detected = m.target_detected = true;
   Eigen::Vector3d v;
   double t = 0;
+  int k = 0;
   auto call = [&] {
     t += 1.0 / 30;
-    m.tool_left.x() += 1e-9;
+    ++k;
+    if (moving) {  // 1 mm steps around a 6 mm circle: every frame a new observation and a new pair
+      seeTool(Eigen::Vector3d(0.004 + 0.006 * std::cos(0.17 * k), 0.002 + 0.006 * std::sin(0.17 * k), 0.09));
+    } else {
+      m.tool_left.x() += 1e-9;
+    }
     benchmark::DoNotOptimize(servo.step(t, m, v));
     benchmark::DoNotOptimize(v);
   };
+  for (int i = 0; i < 100; ++i) call();  // fill both rings
   for (auto _ : state) call();
   fulcrum::bench::reportAllocations(state, call);
   fulcrum::bench::reportLatency(state, call);
 }
-BENCHMARK(BM_SwitchingServoStep);
+BENCHMARK(BM_SwitchingServoStep)->Arg(0)->Arg(1);
 
 // The eye-to-hand chain: camera-frame tip velocity → world → trocar rates → RV-6SL joint rates.
 void BM_EyeToHandCommand(benchmark::State& state) {

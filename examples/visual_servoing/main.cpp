@@ -45,6 +45,10 @@ struct Config {
   const char* name;
   ServoErrors errors;
   bool ibvs;
+  bool refine = true;         ///< the servo refines the stereo rotation on line
+  bool recover = true;        ///< the servo re-estimates the registration when the tool is lost
+  bool triangulated = false;  ///< IBVS depth triangulated (else from the chain)
+  bool start_in_view = false; ///< the tool starts in both images (else anywhere 25–52 mm from the target)
 };
 
 const char* modeName(fulcrum::vision::ServoMode m) {
@@ -158,15 +162,33 @@ int main(int argc, char** argv) {
   ServoErrors nominal;
   ServoErrors half = nominal;
   half.noise_px = 0.5;
-  ServoErrors stress = nominal;
+  ServoErrors stress = nominal;  // the registration 30 deg and 10 mm off
   stress.registration_angle_deg = 30;
-  const Config configs[] = {{"switching", nominal, true}, {"pbvs_only", nominal, false},
-                            {"switching_0.5px", half, true}, {"pbvs_only_0.5px", half, false},
-                            {"switching_30deg", stress, true}, {"pbvs_only_30deg", stress, false}};
+  stress.registration_offset = 0.010;
+  ServoErrors cal2 = half, cal5 = half;  // stereo rotation 2 and 5 deg off, 0.5 px
+  cal2.extrinsic_angle_deg = 2;
+  cal5.extrinsic_angle_deg = 5;
+  const Config configs[] = {
+      {"switching", nominal, true},
+      {"pbvs_only", nominal, false},
+      {"switching_0.5px", half, true},
+      {"pbvs_only_0.5px", half, false},
+      {"switching_stereo2deg", cal2, true},
+      {"switching_stereo5deg", cal5, true},
+      {"switching_stereo5deg_tri", cal5, true, true, true, true},
+      {"stereo5deg_unrefined", cal5, true, false, true},
+      {"switching_30deg_10mm", stress, true, true, true, false, true},
+      {"30deg_10mm_unrecovered", stress, true, true, false, false, true},
+      {"pbvs_only_30deg_10mm", stress, false, true, true, false, true},
+      {"30deg_10mm_start_anywhere", stress, true},
+  };
   std::ofstream mc(out_dir + "/montecarlo.csv"), traces(out_dir + "/traces.csv");
-  mc << "config,run,converged,final_error,pbvs_error,switch_time,switch_jump,worst_fulcrum\n";
+  mc << "config,run,converged,final_error,pbvs_error,switch_time,switch_jump,worst_fulcrum,registration_updates,"
+        "extrinsic_error_start,extrinsic_error_end,registration_error_start,registration_error_end\n";
   traces << "config,run,t,tool_u,tool_v,target_u,target_v,error,speed,mode\n";
-  std::string report = "configuration        converged  final error p50 / p95 / max [mm]   switch jump max\n";
+  std::string report =
+      "configuration             converged  final error p50 / p95 / max [mm]   switch jump max  registration "
+      "error at the target p95, start -> end [mm]  stereo rotation error p95 at the end [deg]\n";
   int failures = 0;
   ServoRun first;
   Vector3d first_target;
@@ -174,11 +196,14 @@ int main(int argc, char** argv) {
     std::mt19937_64 rng(20261215);  // the same targets for every configuration
     ServoLoopOptions ls;
     ls.servo.allow_ibvs = c.ibvs;
-    std::vector<double> err, jump;
+    ls.servo.refine_extrinsics = c.refine;
+    ls.servo.recover_registration = c.recover;
+    ls.servo.depth = c.triangulated ? fulcrum::vision::DepthSource::kTriangulated : fulcrum::vision::DepthSource::kKinematic;
+    std::vector<double> err, jump, ext_end, reg_start, reg_end;
     int converged = 0;
     for (int i = 0; i < runs; ++i) {
       Vector3d start, target;
-      if (!drawServoTask(scene, rng, start, target)) {
+      if (!drawServoTask(scene, rng, start, target, 100, c.start_in_view)) {
         std::printf("%s run %d: no reachable task drawn\n", c.name, i);
         return 1;
       }
@@ -190,20 +215,27 @@ int main(int argc, char** argv) {
         continue;
       }
       converged += r.converged ? 1 : 0;
+      reg_start.push_back(r.registration_error_start);
+      reg_end.push_back(r.registration_error_end);
       err.push_back(r.final_error);
+      ext_end.push_back(r.extrinsic_error_end);
       if (r.switch_time >= 0) jump.push_back(r.max_switch_jump);
       mc << c.name << ',' << i << ',' << (r.converged ? 1 : 0) << ',' << r.final_error << ',' << r.pbvs_error << ','
-         << r.switch_time << ',' << r.max_switch_jump << ',' << r.worst_fulcrum << '\n';
+         << r.switch_time << ',' << r.max_switch_jump << ',' << r.worst_fulcrum << ',' << r.registration_updates
+         << ',' << r.extrinsic_error_start << ',' << r.extrinsic_error_end << ',' << r.registration_error_start << ','
+         << r.registration_error_end << '\n';
       if (ls.record) writeTrace(traces, i, c.name, r);
       if (i == 0 && std::strcmp(c.name, "switching") == 0) {
         first = r;
         first_target = target;
       }
     }
-    char line[256];
-    std::snprintf(line, sizeof line, "%-20s %4d/%-4d  %7.3f / %7.3f / %7.3f          %s\n", c.name, converged, runs,
-                  1e3 * percentile(err, 0.5), 1e3 * percentile(err, 0.95), 1e3 * percentile(err, 1.0),
-                  jump.empty() ? "-" : std::to_string(percentile(jump, 1.0)).c_str());
+    char line[320];
+    std::snprintf(line, sizeof line, "%-25s %4d/%-4d  %7.3f / %7.3f / %7.3f          %-16s %5.1f -> %5.1f     %.2f\n",
+                  c.name, converged, runs, 1e3 * percentile(err, 0.5), 1e3 * percentile(err, 0.95),
+                  1e3 * percentile(err, 1.0), jump.empty() ? "-" : std::to_string(percentile(jump, 1.0)).c_str(),
+                  1e3 * percentile(reg_start, 0.95), 1e3 * percentile(reg_end, 0.95),
+                  percentile(ext_end, 0.95) * 180 / std::numbers::pi);
     report += line;
     std::printf("%s", line);
   }

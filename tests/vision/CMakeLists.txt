@@ -2,6 +2,7 @@ fulcrum_add_test_module(vision
   test_camera_stereo.cpp
   test_control_law.cpp
   test_interaction.cpp
+  test_online_calibration.cpp
   test_servo.cpp
   test_servo_simulation.cpp)
 # The servo tests drive trajectory primitives (needle piercing) and run the closed loop in the

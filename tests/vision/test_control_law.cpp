@@ -3,6 +3,7 @@
 // rank-4 inversion, agreement with ViSP's pseudo-inverse law, perfect-model convergence, bad input.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -104,6 +105,50 @@ TEST(ControlLaw, StructuredStereoLawEqualsTheRank3Law) {
     ASSERT_EQ(stereoPointVelocity(P, err, T_R_L, opt.gain, b), Status::kOk);
     EXPECT_LE((a - b).norm(), 1e-9 * (1 + a.norm())) << i;
   }
+}
+
+// Depths that do not belong to one point (a wrong stereo model triangulating, noise) make the plain 4×6
+// matrix rank 4, and the threshold then inverts the fourth singular value; the stereo point's type
+// keeps three by construction.
+TEST(ControlLaw, StereoPointInteractionKeepsRankThreeWhateverTheDepths) {
+  const Isometry3d T_R_L = stereoExtrinsics();
+  core::Matrix6d V;
+  ASSERT_EQ(core::twistTransform(T_R_L, V), Status::kOk);
+  std::mt19937_64 rng(fulcrum::test::kSeed + 923);
+  std::uniform_real_distribution<double> u(-0.02, 0.02), z(0.06, 0.12), scale(0.3, 1.5), e(-0.01, 0.01);
+  int plain_rank4 = 0;
+  for (int i = 0; i < 500; ++i) {
+    const Eigen::Vector3d P(u(rng), u(rng), z(rng));
+    const Eigen::Vector3d Pr = T_R_L * P;
+    // The right depth as a wrong model would triangulate it: off by a factor 0.3–1.5.
+    const double Zr = Pr.z() * scale(rng);
+    StereoPointInteraction<double> L;
+    ASSERT_EQ(stereoInteraction(Eigen::Vector2d(P.x() / P.z(), P.y() / P.z()), P.z(),
+                                Eigen::Vector2d(Pr.x() / Pr.z(), Pr.y() / Pr.z()), Zr, V, L),
+              Status::kOk);
+    const Eigen::Matrix<double, 4, 6> plain = L;
+    const Eigen::Vector4d err(e(rng), e(rng), e(rng), e(rng));
+    LawOptions<double> opt, rank3;
+    rank3.rank = 3;
+    Twistd structured, reference, generic;
+    int r_structured = 0, r_generic = 0;
+    ASSERT_EQ(ibvsVelocity(L, err, opt, structured, &r_structured), Status::kOk);
+    ASSERT_EQ(ibvsVelocity(plain, err, rank3, reference), Status::kOk);
+    ASSERT_EQ(ibvsVelocity(plain, err, opt, generic, &r_generic), Status::kOk);
+    EXPECT_EQ(r_structured, 3);
+    EXPECT_EQ(structured, reference);
+    plain_rank4 += r_generic == 4 ? 1 : 0;
+  }
+  std::printf("[ law ] wrong right-camera depth: the plain 4x6 law inverts rank 4 in %d of 500 cases\n", plain_rank4);
+  EXPECT_GT(plain_rank4, 250);
+  // An explicit rank still wins.
+  StereoPointInteraction<double> L = stereoMatrix(Eigen::Vector3d(0.01, 0, 0.1), T_R_L);
+  LawOptions<double> four;
+  four.rank = 4;
+  Twistd xi;
+  int r = 0;
+  ASSERT_EQ(ibvsVelocity(L, Eigen::Vector4d(0.01, 0, 0.01, 0.001), four, xi, &r), Status::kOk);
+  EXPECT_EQ(r, 4);
 }
 
 // Pixel noise of 0.5 px (f = 800 px): the rank-3 law stays near the noise-free command; inverting

@@ -122,14 +122,30 @@ TEST(SwitchingServo, PbvsOnlyStopsAtTheBiasedEstimate) {
   w.rig = rig();
   SwitchingOptions<double> opt;
   opt.allow_ibvs = false;
+  // PBVS by itself: it stops where the biased chain meets the target.
+  opt.refine_extrinsics = false;
+  opt.recover_registration = false;
+  PointWorld plain = w;
   SwitchingServod servo(w.rig, opt);
   for (int k = 0; k < 600; ++k) {
     Vector3d v;
-    ASSERT_EQ(servo.step(k / 30.0, w.measure(), v), Status::kOk);
-    EXPECT_EQ(servo.state().mode, k == 0 ? ServoMode::kPbvs : ServoMode::kPbvs);
+    ASSERT_EQ(servo.step(k / 30.0, plain.measure(), v), Status::kOk);
+    EXPECT_EQ(servo.state().mode, ServoMode::kPbvs);
+    plain.tool += v / 30.0;
+  }
+  EXPECT_NEAR((plain.tool - plain.target).norm(), plain.bias.norm(), 1e-6);
+  // With the on-line corrections (the default) the bias is a translation the pairs show: PBVS alone
+  // comes within a fraction of a millimetre (the refined stereo follows the chain's depth, so part of
+  // its 1 mm depth bias stays).
+  SwitchingOptions<double> corrected;
+  corrected.allow_ibvs = false;
+  SwitchingServod servo2(w.rig, corrected);
+  for (int k = 0; k < 600; ++k) {
+    Vector3d v;
+    ASSERT_EQ(servo2.step(k / 30.0, w.measure(), v), Status::kOk);
     w.tool += v / 30.0;
   }
-  EXPECT_NEAR((w.tool - w.target).norm(), w.bias.norm(), 1e-6);
+  EXPECT_LE((w.tool - w.target).norm(), 0.3e-3);
 }
 
 TEST(SwitchingServo, LostToolHoldsThenFallsBack) {
@@ -206,6 +222,92 @@ TEST(SwitchingServo, StepDoesNotAllocate) {
   Status s = Status::kOk;
   FULCRUM_EXPECT_NO_ALLOCATION(for (int k = 0; k < 100; ++k) s = servo.step(k * 0.03, m, v));
   EXPECT_EQ(s, Status::kOk);
+}
+
+// The servo's stereo model has its right camera turned by 5° about the vertical (the rotation that
+// moves disparity): triangulated from the model, the target is far off or behind the cameras. The
+// servo refines the rotation from the tool it sees and reaches the target; without refinement the
+// target's depth is the model's.
+TEST(SwitchingServo, RefinesAWrongStereoRotation) {
+  PointWorld w;
+  w.rig = rig();
+  StereoRig<double> model = w.rig;
+  const Eigen::Matrix3d dR = Eigen::AngleAxisd(5 * std::numbers::pi / 180, Vector3d::UnitY()).toRotationMatrix();
+  model.T_R_L.linear() = dR.transpose() * w.rig.T_R_L.linear();
+  model.T_R_L.translation() = dR.transpose() * w.rig.T_R_L.translation();
+  w.bias.setZero();
+  for (const bool refine : {true, false}) {
+    PointWorld world = w;
+    SwitchingOptions<double> opt;
+    opt.refine_extrinsics = refine;
+    SwitchingServod servo(model, opt);
+    Vector3d v;
+    Status first = Status::kOk;
+    for (int k = 0; k < 400; ++k) {
+      const Status s = servo.step(k / 30.0, world.measure(), v);
+      if (k == 0) first = s;
+      world.tool += v / 30.0;
+    }
+    if (refine) {
+      EXPECT_EQ(first, Status::kOk);
+      EXPECT_LE((servo.state().target - w.target).norm(), 1e-4) << "the target triangulated with the refined rig";
+      EXPECT_LE(Eigen::AngleAxisd(servo.rig().T_R_L.linear().transpose() * w.rig.T_R_L.linear()).angle(), 1e-3);
+      EXPECT_LE((world.tool - w.target).norm(), 1e-6);
+      EXPECT_TRUE(servo.modelRig().T_R_L.isApprox(model.T_R_L, 0));
+      servo.reset();
+      EXPECT_TRUE(servo.rig().T_R_L.isApprox(model.T_R_L, 0));
+    } else {
+      // The model's rays for the target meet behind the cameras, or far from it: no target, or a wrong one.
+      EXPECT_TRUE(first == Status::kNotReady || (servo.state().target - w.target).norm() > 0.01);
+    }
+  }
+}
+
+// The registration is 30° (about the camera's y axis) and 10 mm off: PBVS in the chain's frame would end
+// with the tool 4 cm to the side, out of the image. The servo re-estimates the registration from the
+// pairs (chain, triangulated) it sees, works in the corrected frame and reaches the target; without
+// the recovery the tool leaves the image and stays lost.
+TEST(SwitchingServo, RecoversTheRegistrationWhenTheToolIsLost) {
+  StereoRig<double> truth = rig();
+  Isometry3d T_err = Isometry3d::Identity();  // chain frame from the camera frame
+  T_err.linear() = Eigen::AngleAxisd(30 * std::numbers::pi / 180, Vector3d::UnitY()).toRotationMatrix();
+  T_err.translation() << 0.006, -0.004, 0.007;
+  const Vector3d target(0.0, 0.0, 0.08);
+  for (const bool recover : {true, false}) {
+    SwitchingOptions<double> opt;
+    opt.recover_registration = recover;
+    SwitchingServod servo(truth, opt);
+    Vector3d tool(0.012, 0.006, 0.085);
+    for (int k = 0; k < 900; ++k) {
+      ServoMeasurement<double> m;
+      m.tool_in_camera = T_err * tool;
+      m.tool_detected = truth.left.project(tool, m.tool_left) == Status::kOk &&
+                        truth.right.project(Vector3d(truth.T_R_L * tool), m.tool_right) == Status::kOk;
+      m.target_detected = truth.left.project(target, m.target_left) == Status::kOk &&
+                          truth.right.project(Vector3d(truth.T_R_L * target), m.target_right) == Status::kOk;
+      Vector3d v;
+      Status s = Status::kOk;
+      FULCRUM_EXPECT_NO_ALLOCATION(s = servo.step(k / 30.0, m, v));  // the recovery's umeyama included
+      ASSERT_TRUE(s == Status::kOk || s == Status::kStale) << core::toString(s);
+      tool += T_err.linear().transpose() * v / 30.0;  // the command is in the chain's frame
+    }
+    if (recover) {
+      EXPECT_GE(servo.state().registration_updates, 10);
+      EXPECT_LE((tool - target).norm(), 1e-5);
+      EXPECT_EQ(servo.state().mode, ServoMode::kIbvs);
+      // The correction maps the chain's target back to within a millimetre of the truth.
+      EXPECT_LE((servo.state().T_camera_chain * (T_err * target) - target).norm(), 1e-3);
+    } else {
+      EXPECT_EQ(servo.state().registration_updates, 0);
+      EXPECT_GT((tool - target).norm(), 0.02);
+    }
+  }
+  SwitchingOptions<double> bad;
+  bad.registration.min_pairs = 1;
+  EXPECT_THROW(SwitchingServod(truth, bad), InvalidInput);
+  bad = SwitchingOptions<double>{};
+  bad.refiner.prior_angle = NAN;
+  EXPECT_THROW(SwitchingServod(truth, bad), InvalidInput);
 }
 
 // The default gantry: the endoscope arm and the left instrument arm.

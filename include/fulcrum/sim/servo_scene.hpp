@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -74,6 +75,15 @@ struct ServoRun {
   double worst_fulcrum = 0;               ///< largest fulcrum error over the run [m]
   kinematics::ArmJoints<double> q_final;  ///< the instrument's joints at the end
   Vector3d deflection{0, 0, 0};           ///< the run's true tip offset in the tip frame [m]
+  int registration_updates = 0;           ///< registration re-estimations by the servo
+  /// How far the servo's registration puts the target from where it is, at the start (the model's
+  /// registration error there) and at the end (after the servo's on-line correction) [m].
+  double registration_error_start = 0;
+  double registration_error_end = 0;
+  /// The stereo model's extrinsic rotation error at the start and at the end (after the servo's
+  /// on-line refinement) [rad].
+  double extrinsic_error_start = 0;
+  double extrinsic_error_end = 0;
   std::vector<ServoFrame> frames;        ///< per-frame traces when `ServoLoopOptions::record`
 };
 
@@ -219,11 +229,16 @@ ServoRun runServo(const ServoScene& scene, const Vector3d& start, const Vector3d
     (void)arm.forward(qq, T);
     return Vector3d(T * deflection);
   };
-  auto observe = [&](const Vector3d& p_world, Vector2d& pl, Vector2d& pr) {
+  // Seen by both cameras (`both`), or by at least one; a pixel outside its image stays as projected
+  // (the servo tells which image saw it).
+  auto observe = [&](const Vector3d& p_world, Vector2d& pl, Vector2d& pr, bool both) {
     const Vector3d pc = T_camera_world * p_world;
     const Status sl = truth.left.project(pc, pl);
     const Status sr = truth.right.project(Vector3d(truth.T_R_L * pc), pr);
-    return sl == Status::kOk && sr == Status::kOk;
+    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+    if (sl != Status::kOk && sl != Status::kOutOfRange) pl = Vector2d(kNaN, kNaN);  // behind the camera
+    if (sr != Status::kOk && sr != Status::kOutOfRange) pr = Vector2d(kNaN, kNaN);
+    return both ? sl == Status::kOk && sr == Status::kOk : sl == Status::kOk || sr == Status::kOk;
   };
 
   // The commanded joints integrate the servo's rates; the measured ones (what `robot` reports) are
@@ -238,8 +253,8 @@ ServoRun runServo(const ServoScene& scene, const Vector3d& start, const Vector3d
     vision::ServoMeasurement<double> m;
     if ((out.failure = chain.toolInCamera(q_measured, m.tool_in_camera)) != Status::kOk) return out;
     const Vector3d tip = trueTip(q_measured);
-    m.tool_detected = observe(tip, m.tool_left, m.tool_right);
-    m.target_detected = observe(target, m.target_left, m.target_right);
+    m.tool_detected = observe(tip, m.tool_left, m.tool_right, false);
+    m.target_detected = observe(target, m.target_left, m.target_right, true);
     ServoFrame rec;
     if (ls.record) {
       (void)truth.left.project(T_camera_world * tip, rec.tool_px);
@@ -301,13 +316,24 @@ ServoRun runServo(const ServoScene& scene, const Vector3d& start, const Vector3d
   out.converged = !last_second.empty() && spread < 1.5e-3;
   out.q_final = q;
   out.deflection = deflection;
+  out.registration_updates = servo.state().registration_updates;
+  const Vector3d target_chain = chain.cameraInWorld().inverse() * target;  // where the chain puts it
+  out.registration_error_start = (target_chain - T_camera_world * target).norm();
+  out.registration_error_end = (servo.state().T_camera_chain * target_chain - T_camera_world * target).norm();
+  auto rotationError = [&](const Isometry3d& T) {
+    return Eigen::AngleAxisd(T.linear().transpose() * truth.T_R_L.linear()).angle();
+  };
+  out.extrinsic_error_start = rotationError(model.T_R_L);
+  out.extrinsic_error_end = rotationError(servo.rig().T_R_L);
   return out;
 }
 
-/// Draws a target and a start in the camera's view that the instrument reaches with its wrist
-/// straight; returns false if `tries` draws found none.
+/// Draws a target in the camera's view and a start 25–52 mm from it that the instrument reaches with
+/// its wrist straight (the start in both images too when `start_in_view`, as in the paper's runs, where
+/// the servo starts on a tool it sees); returns false if `tries` draws found none.
 template <class Rng>
-bool drawServoTask(const ServoScene& scene, Rng& rng, Vector3d& start, Vector3d& target, int tries = 100) {
+bool drawServoTask(const ServoScene& scene, Rng& rng, Vector3d& start, Vector3d& target, int tries = 100,
+                   bool start_in_view = false) {
   std::uniform_real_distribution<double> lateral(-0.015, 0.015), depth(0.07, 0.10), offset(-0.03, 0.03);
   for (int i = 0; i < tries; ++i) {
     const Vector3d tc(lateral(rng), lateral(rng), depth(rng));
@@ -322,6 +348,9 @@ bool drawServoTask(const ServoScene& scene, Rng& rng, Vector3d& start, Vector3d&
     const Vector3d tcam = scene.cameraInWorld().inverse() * target;
     if (scene.trueRig().left.project(tcam, px) != Status::kOk) continue;
     if (scene.trueRig().right.project(Vector3d(scene.trueRig().T_R_L * tcam), px) != Status::kOk) continue;
+    if (start_in_view && (scene.trueRig().left.project(sc, px) != Status::kOk ||
+                          scene.trueRig().right.project(Vector3d(scene.trueRig().T_R_L * sc), px) != Status::kOk))
+      continue;
     return true;
   }
   return false;

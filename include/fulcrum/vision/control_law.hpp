@@ -13,6 +13,7 @@
 #include "fulcrum/core/rotation.hpp"
 #include "fulcrum/core/status.hpp"
 #include "fulcrum/core/twist.hpp"
+#include "fulcrum/vision/interaction.hpp"
 
 namespace fulcrum::vision {
 
@@ -158,6 +159,20 @@ template <class Scalar, int R>
   if (s != Status::kOk) return s;
   xi.noalias() = -options.gain * (P * e);  // eq. (17)
   return Status::kOk;
+}
+
+/// ξ = −λ·L⁺·e for one point seen by both cameras, with L⁺ the pseudo-inverse truncated to the rank
+/// the structure gives (3): no threshold decides whether a noise-made fourth singular value is
+/// inverted. `options.rank` ≥ 0 still overrides (a caller who wants rank 4 asks for it);
+/// `options.relative_threshold` is not used.
+/// @return as the generic `ibvsVelocity`
+template <class Scalar>
+[[nodiscard]] inline Status ibvsVelocity(const StereoPointInteraction<Scalar>& L, const Eigen::Matrix<Scalar, 4, 1>& e,
+                                         const LawOptions<Scalar>& options, core::Twist<Scalar>& xi,
+                                         int* rank_used = nullptr) noexcept {
+  LawOptions<Scalar> structured = options;
+  if (structured.rank < 0) structured.rank = StereoPointInteraction<Scalar>::kRank;
+  return ibvsVelocity(static_cast<const Eigen::Matrix<Scalar, 4, 6>&>(L), e, structured, xi, rank_used);
 }
 
 namespace detail {

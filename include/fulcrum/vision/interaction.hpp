@@ -68,6 +68,29 @@ template <class Scalar>
   return Status::kOk;
 }
 
+/// The stereo interaction matrix of *one point* (eq. 18) as a type that knows its structure: L = J·M
+/// with J (4×3) and M (3×6), so its rank is 3 by construction — whatever the pixel noise, and even when
+/// the depths Zl, Zr given to `stereoInteraction` do not belong to one point (noise, a wrong stereo
+/// calibration), which makes the plain 4×6 matrix numerically rank 4. `ibvsVelocity` on this type
+/// keeps exactly three singular values (no threshold decides); on a plain `Eigen::Matrix<Scalar, 4, 6>`
+/// (two points in one camera, say) it thresholds as for any matrix. It is an `Eigen::Matrix<Scalar, 4,
+/// 6>` in every other respect, and `stereoInteraction` writes into it.
+template <class Scalar>
+class StereoPointInteraction : public Eigen::Matrix<Scalar, 4, 6> {
+ public:
+  using Base = Eigen::Matrix<Scalar, 4, 6>;
+  static constexpr int kRank = 3;  ///< the rank of one point's stereo interaction
+  StereoPointInteraction() : Base(Base::Zero()) {}
+  /// From any 4×6 expression (the caller vouches that it is one point's stereo interaction).
+  template <class Derived>
+  StereoPointInteraction(const Eigen::MatrixBase<Derived>& other) : Base(other) {}  // NOLINT(google-explicit-constructor): Eigen-style
+  template <class Derived>
+  StereoPointInteraction& operator=(const Eigen::MatrixBase<Derived>& other) {
+    Base::operator=(other);
+    return *this;
+  }
+};
+
 /// The stacked interaction matrix of N points in one camera (2N×6).
 /// @param x N×2 normalised coordinates, one point per row
 /// @param Z N depths [m]

@@ -16,6 +16,7 @@
 #include "fulcrum/core/twist.hpp"
 #include "fulcrum/vision/camera.hpp"
 #include "fulcrum/vision/control_law.hpp"
+#include "fulcrum/vision/online_calibration.hpp"
 #include "fulcrum/vision/stereo.hpp"
 
 namespace fulcrum::vision {
@@ -37,6 +38,19 @@ struct SwitchingOptions {
   bool allow_ibvs = true;  ///< false: PBVS only (the baseline the paper compares against)
   int lost_frames = 30;  ///< frames to hold still after the tool is lost in IBVS before falling back to PBVS
   DepthSource depth = DepthSource::kKinematic;  ///< depth of the IBVS law
+  /// Refine the stereo model's extrinsic rotation on line from the tool's image points and its depth
+  /// from the chain (`StereoRotationRefiner`), and triangulate the target with the refined rig. Until
+  /// the tool has been seen once, the stereo model is unchecked and PBVS aims at the target's left ray
+  /// at the chain tool's depth (the move that brings the tool into view) instead of trusting its depth.
+  bool refine_extrinsics = true;
+  StereoRefinerOptions<Scalar> refiner{};  ///< the refiner's prior and thresholds
+  /// Re-estimate the hand–eye registration from the pairs (chain tip, triangulated tip) whenever the
+  /// tool is seen at a new place (`RegistrationEstimator`, Eigen's umeyama; compact pairs correct the
+  /// translation, spread ones the rotation too): when the tool leaves the image or IBVS cannot start,
+  /// the correction in use is the one from everything seen so far. The servo works in the corrected
+  /// frame: the chain's tip mapped by the correction, the command mapped back into the chain's frame.
+  bool recover_registration = true;
+  RegistrationOptions<Scalar> registration{};  ///< the estimator's thresholds and prior
 };
 
 /// Which law is active.
@@ -63,7 +77,10 @@ enum class ServoReason : std::uint8_t {
 template <class Scalar>
 struct ServoMeasurement {
   Vector3<Scalar> tool_in_camera = Vector3<Scalar>::Zero();  ///< tool tip from the kinematic chain, left-camera frame [m]
-  bool tool_detected = false;    ///< the tool tip was found in both images
+  /// The tool tip was found in the images. A pixel outside its image (or NaN) counts as not found in
+  /// that image: seen in both, the tip serves every law; seen in one, it still corrects the
+  /// registration (its ray, at the chain's depth).
+  bool tool_detected = false;
   Vector2<Scalar> tool_left = Vector2<Scalar>::Zero();     ///< tool tip, left image [px]
   Vector2<Scalar> tool_right = Vector2<Scalar>::Zero();    ///< tool tip, right image [px]
   bool target_detected = false;  ///< the target (laser dot) was found in both images
@@ -79,11 +96,16 @@ struct ServoState {
   Scalar distance = 0;     ///< estimated tool–target distance (kinematic tool, triangulated target) [m]
   Scalar image_error = 0;  ///< ‖tool − target‖ over the four normalised coordinates (IBVS only, else 0)
   Vector3<Scalar> target = Vector3<Scalar>::Zero();  ///< the latest triangulated target, left-camera frame [m]
+  int registration_updates = 0;  ///< registration re-estimations so far
+  /// The registration correction in use: the left-camera frame the stereo model sees from the one the
+  /// chain believes (P_camera = T·P_chain); identity until the tool has been seen.
+  core::Isometry3<Scalar> T_camera_chain = core::Isometry3<Scalar>::Identity();
 };
 
 /// The switching controller. Its output is the desired linear velocity of the tool tip in the
-/// left-camera frame: eye-to-hand, the camera rides on another arm, so `EyeToHandChain` takes it to
-/// the instrument's robot and through the trocar to joint rates.
+/// left-camera frame as the chain believes it (the frame of `ServoMeasurement::tool_in_camera`):
+/// eye-to-hand, the camera rides on another arm, so `EyeToHandChain` takes it to the instrument's
+/// robot and through the trocar to joint rates.
 ///
 /// - PBVS: v = −λ_p·(p_tool − p_target), the tool from the kinematic chain and the target triangulated
 ///   (midpoint) from its two image points; its accuracy is that of the registration and the chain.
@@ -96,16 +118,27 @@ struct ServoState {
 ///   t_s and what the new law commands is added back with weight exp(−(t − t_s)/τ): the command at
 ///   the switch is the previous law's (no jump), and the difference fades with τ.
 /// - Saturation: ‖v‖ ≤ `max_speed`.
+/// - A wrong stereo calibration: every frame the tool is seen refines the model's extrinsic rotation
+///   from the tool's depth in the chain (`refine_extrinsics`), and the target is triangulated again
+///   with the refined rig, so a few degrees of rotation error do not turn the target's depth into
+///   nonsense (or put it behind the cameras). Until the tool has been seen, PBVS aims at the target's
+///   ray at the tool's depth.
+/// - A wrong registration: every frame the tool is seen at a new place adds a pair (chain tip,
+///   triangulated tip; or, seen by one camera only, the point of its ray at the chain's depth), and the registration is re-estimated from the pairs so far
+///   (`recover_registration`); the servo works in the corrected frame (the chain's tip mapped into
+///   the camera frame by the correction, the command mapped back into the chain's frame), so when the
+///   tool leaves the image or IBVS cannot start, PBVS goes on with what the tool showed.
 ///
 /// `step` is `noexcept` and allocation-free; on bad input it returns a status and a zero command.
 template <class Scalar>
 class SwitchingServo {
  public:
   /// @param rig the calibrated stereo endoscope (as believed: the servo's model, not the truth)
-  /// @param options gains, switch distance, blend time, speed limit
-  /// @throws InvalidInput naming the option for a non-positive gain, blend time, distance or speed
+  /// @param options gains, switch distance, blend time, speed limit, on-line corrections
+  /// @throws InvalidInput naming the option for a non-positive gain, blend time, distance or speed,
+  ///         or an invalid refiner or registration option
   SwitchingServo(const StereoRig<Scalar>& rig, const SwitchingOptions<Scalar>& options)
-      : rig_(rig), options_(options) {
+      : model_(rig), rig_(rig), options_(options), refiner_(rig.T_R_L, options.refiner), registration_(options.registration) {
     auto positive = [](Scalar x) { return std::isfinite(x) && x > Scalar(0); };
     if (!positive(options.pbvs_gain)) throw InvalidInput("SwitchingOptions.pbvs_gain", "must be finite and > 0");
     if (!positive(options.ibvs_gain)) throw InvalidInput("SwitchingOptions.ibvs_gain", "must be finite and > 0");
@@ -118,7 +151,7 @@ class SwitchingServo {
   /// One servo cycle.
   /// @param t time [s], non-decreasing from call to call
   /// @param m this frame's measurements
-  /// @param[out] v_left desired tip velocity in the left-camera frame [m/s]; zero unless `kOk`
+  /// @param[out] v_left desired tip velocity in the chain's left-camera frame [m/s]; zero unless `kOk`
   /// @return `kOk` (PBVS or IBVS); `kNonFiniteInput` (NaN time or kinematic estimate); `kNotReady`
   ///         (no target triangulated yet); `kStale` (holding after the tool was lost). On every
   ///         non-`kOk` status the command is zero and the mode is kIdle or kHold.
@@ -126,20 +159,47 @@ class SwitchingServo {
     v_left.setZero();
     state_.image_error = Scalar(0);
     if (!core::allFinite(t) || !core::allFinite(m.tool_in_camera)) return idle(ServoReason::kBadInput, Status::kNonFiniteInput);
+    // The tool's image points first: they refine the stereo model the target is triangulated with.
+    Vector2<Scalar> xl, xr;  // tool, normalised
+    const bool seen_left = m.tool_detected && normalizeOne(rig_.left, m.tool_left, xl);
+    const bool seen_right = m.tool_detected && normalizeOne(rig_.right, m.tool_right, xr);
+    const bool seen = seen_left && seen_right;
+    // The chain's own depth, not the registration-corrected one: the correction is fitted to the
+    // refined stereo, and feeding it back would let the two settle on the refiner's prior.
+    if (seen && options_.refine_extrinsics && refiner_.add(m.tool_in_camera, xl, xr) == Status::kOk) {
+      rig_.T_R_L = refiner_.refined();
+    }
+    if ((seen_left || seen_right) && options_.recover_registration) {
+      Vector3<Scalar> p;
+      core::Isometry3<Scalar> T;
+      if (observedTool(seen_left, seen_right, xl, xr, m.tool_in_camera.z(), p) &&
+          registration_.add(m.tool_in_camera, p) == Status::kOk &&
+          registration_.estimate(T) == Status::kOk) {  // kStale: not moved; kNotReady: too few pairs
+        state_.T_camera_chain = T;
+        ++state_.registration_updates;
+      }
+    }
+    const Vector3<Scalar> tool = state_.T_camera_chain * m.tool_in_camera;  // the chain's tip, corrected
     Vector2<Scalar> tl, tr;  // target, normalised
     if (m.target_detected && normalizePair(m.target_left, m.target_right, tl, tr)) {
+      target_features_ << tl, tr;
+      have_target_features_ = true;
+    }
+    if (have_target_features_) {  // again every frame: the rig may have been refined
       Vector3<Scalar> p;
-      if (rig_.triangulateMidpoint(tl, tr, p) == Status::kOk) {
+      const auto tl_now = target_features_.template head<2>();
+      if (options_.refine_extrinsics && refiner_.count() == 0 && tool.z() > Scalar(0)) {
+        // An unchecked stereo model: the target's ray at the tool's depth.
+        state_.target = tool.z() * Vector3<Scalar>(tl_now.x(), tl_now.y(), Scalar(1));
+        have_target_ = true;
+      } else if (rig_.triangulateMidpoint(tl_now, target_features_.template tail<2>(), p) == Status::kOk) {
         state_.target = p;
-        target_features_ << tl, tr;
         have_target_ = true;
       }
     }
     if (!have_target_) return idle(ServoReason::kNoTarget, Status::kNotReady);
-    state_.distance = (m.tool_in_camera - state_.target).norm();
+    state_.distance = (tool - state_.target).norm();
 
-    Vector2<Scalar> xl, xr;  // tool, normalised
-    const bool seen = m.tool_detected && normalizePair(m.tool_left, m.tool_right, xl, xr);
     const bool was_ibvs = state_.mode == ServoMode::kIbvs || state_.mode == ServoMode::kHold;
     Vector3<Scalar> v = Vector3<Scalar>::Zero();
     ServoMode next = ServoMode::kPbvs;
@@ -148,7 +208,7 @@ class SwitchingServo {
       Eigen::Matrix<Scalar, 4, 1> e;
       e << xl, xr;
       e -= target_features_;
-      Vector3<Scalar> P = m.tool_in_camera;
+      Vector3<Scalar> P = tool;
       if (options_.depth == DepthSource::kTriangulated) {
         Vector3<Scalar> Pt;
         if (rig_.triangulateMidpoint(xl, xr, Pt) == Status::kOk) P = Pt;
@@ -161,14 +221,15 @@ class SwitchingServo {
       } else {
         why = ServoReason::kLawFailed;
       }
-    } else if (!seen && was_ibvs) {
+    }
+    if (!seen && was_ibvs) {
       why = ServoReason::kToolLost;
       if (lost_count_ < options_.lost_frames) {
         ++lost_count_;
         return hold(t);
       }
     }
-    const Vector3<Scalar> v_pbvs = -options_.pbvs_gain * (m.tool_in_camera - state_.target);
+    const Vector3<Scalar> v_pbvs = -options_.pbvs_gain * (tool - state_.target);
     if (next == ServoMode::kPbvs) v = v_pbvs;
     if (next != state_.mode) {
       // The continuity term: at the switch the command is what the previous law (with its own
@@ -186,25 +247,52 @@ class SwitchingServo {
     if (speed > options_.max_speed) v *= options_.max_speed / speed;
     state_.mode = next;
     state_.reason = why;
-    v_left = v;
+    v_left = state_.T_camera_chain.linear().transpose() * v;  // into the chain's frame
     return Status::kOk;
   }
 
   /// What the last step did.
   [[nodiscard]] const ServoState<Scalar>& state() const noexcept { return state_; }
 
-  /// Forget the target, the mode and the continuity term (a new servo task).
+  /// Forget the target, the mode, the continuity term and the on-line corrections (a new servo task).
   void reset() noexcept {
     state_ = ServoState<Scalar>{};
     have_target_ = false;
+    have_target_features_ = false;
     lost_count_ = 0;
     offset_.setZero();
+    refiner_.reset();
+    registration_.reset();
+    rig_ = model_;
   }
 
-  /// The servo's stereo model.
+  /// The servo's stereo model as it stands (the given rig with the refined extrinsic rotation).
   [[nodiscard]] const StereoRig<Scalar>& rig() const noexcept { return rig_; }
+  /// The stereo model as given at construction.
+  [[nodiscard]] const StereoRig<Scalar>& modelRig() const noexcept { return model_; }
 
  private:
+  static bool normalizeOne(const PinholeCamera<Scalar>& camera, const Vector2<Scalar>& pixel, Vector2<Scalar>& x) noexcept {
+    return core::allFinite(pixel) && camera.inImage(pixel) && camera.normalize(pixel, x) == Status::kOk;
+  }
+
+  // The tool as the images place it, left-camera frame: triangulated when both see it; seen by one
+  // camera, the point of its ray at the chain's depth z (lateral information only).
+  bool observedTool(bool left, bool right, const Vector2<Scalar>& xl, const Vector2<Scalar>& xr, Scalar z,
+                    Vector3<Scalar>& p) const noexcept {
+    if (left && right) return rig_.triangulateMidpoint(xl, xr, p) == Status::kOk;
+    if (!(z > Scalar(0))) return false;
+    if (left) {
+      p = z * Vector3<Scalar>(xl.x(), xl.y(), Scalar(1));
+      return true;
+    }
+    const core::Isometry3<Scalar> T_L_R = rig_.T_R_L.inverse();
+    const Vector3<Scalar> o = T_L_R.translation(), d = T_L_R.linear() * Vector3<Scalar>(xr.x(), xr.y(), Scalar(1));
+    if (!(d.z() > Scalar(0))) return false;
+    p = o + ((z - o.z()) / d.z()) * d;
+    return true;
+  }
+
   bool normalizePair(const Vector2<Scalar>& pl, const Vector2<Scalar>& pr, Vector2<Scalar>& xl,
                      Vector2<Scalar>& xr) const noexcept {
     if (!core::allFinite(pl, pr) || !rig_.left.inImage(pl) || !rig_.right.inImage(pr)) return false;
@@ -227,11 +315,15 @@ class SwitchingServo {
     return Status::kStale;
   }
 
+  StereoRig<Scalar> model_;
   StereoRig<Scalar> rig_;
   SwitchingOptions<Scalar> options_;
+  StereoRotationRefiner<Scalar> refiner_;
+  RegistrationEstimator<Scalar> registration_;
   ServoState<Scalar> state_;
   Eigen::Matrix<Scalar, 4, 1> target_features_ = Eigen::Matrix<Scalar, 4, 1>::Zero();
   bool have_target_ = false;
+  bool have_target_features_ = false;
   int lost_count_ = 0;
   Vector3<Scalar> last_law_ = Vector3<Scalar>::Zero();
   Vector3<Scalar> offset_ = Vector3<Scalar>::Zero();
