@@ -63,3 +63,84 @@ class RecursiveIncisionIdentifier:
     def covariance(self) -> Array: ...
     @property
     def samples(self) -> int: ...
+
+class ContactLaw:
+    KELVIN_VOIGT: "ContactLaw"
+    HUNT_CROSSLEY: "ContactLaw"
+
+class ContactParams:
+    law: ContactLaw
+    stiffness: float
+    damping: float
+    exponent: float
+    reference_depth: float
+    surface: float
+    def __init__(self) -> None: ...
+
+def validate_contact(params: ContactParams) -> Status: ...
+def contact_force(params: ContactParams, x: float, v: float) -> float: ...
+
+class ContactAdaptationOptions:
+    forgetting: float
+    force_noise: float
+    model_tolerance: float
+    contact_force: float
+    min_depth: float
+    stiffness_sd: float
+    damping_sd: float
+    surface_sd: float
+    exponent_sd: float
+    max_exponent: float
+    relocate: bool
+    confirm_contact: bool
+    rise_cycles: float
+    detect_changes: bool
+    change_drift: float
+    change_threshold: float
+    change_warmup: float
+    rebase_min_depth: float
+    def __init__(self) -> None: ...
+
+class ContactUpdate:
+    NONE: "ContactUpdate"
+    ADAPTED: "ContactUpdate"
+    RELOCATED: "ContactUpdate"
+    REBASED: "ContactUpdate"
+
+class AdaptiveContactModel:
+    def __init__(self, prior: ContactParams, options: ContactAdaptationOptions = ...) -> None: ...
+    def predict(self, x: float, v: float) -> float: ...
+    def force(self, x: float, v: float) -> float: ...
+    def report(self, x: float, v: float, measured: float) -> ContactUpdate: ...
+    @property
+    def params(self) -> ContactParams: ...
+    @property
+    def rendered(self) -> ContactParams: ...
+    @property
+    def confirmed(self) -> bool: ...
+    @property
+    def residual(self) -> float: ...
+    @property
+    def adaptations(self) -> int: ...
+    @property
+    def relocations(self) -> int: ...
+    @property
+    def changes(self) -> int: ...
+
+class CusumOptions:
+    drift: float
+    threshold: float
+    def __init__(self) -> None: ...
+
+class CusumDetector:
+    class Change:
+        NONE: "CusumDetector.Change"
+        UP: "CusumDetector.Change"
+        DOWN: "CusumDetector.Change"
+    def __init__(self, options: CusumOptions = ...) -> None: ...
+    def update(self, z: float) -> "CusumDetector.Change": ...
+    def reset(self) -> None: ...
+    @property
+    def high(self) -> float: ...
+    @property
+    def low(self) -> float: ...

@@ -1,11 +1,15 @@
 // fulcrum.haptics: the incision force model of [Paper] §4.1.2 eq. (23) and its identification —
-// batch least squares with standard errors, and recursive least squares with forgetting.
+// batch least squares with standard errors, and recursive least squares with forgetting; the contact
+// laws (Kelvin–Voigt, Hunt–Crossley), the adaptive contact model and the CUSUM change detector.
+#include <cmath>
 #include <string>
 #include <vector>
 
 #include <pybind11/stl.h>
 
 #include "common.hpp"
+#include "fulcrum/haptics/change_detector.hpp"
+#include "fulcrum/haptics/contact_model.hpp"
 #include "fulcrum/haptics/incision_force.hpp"
 
 namespace fulcrum::python {
@@ -95,6 +99,99 @@ void bindHaptics(py::module_& m) {
       .def_property_readonly("uncertainty", &Rls::uncertainty)
       .def_property_readonly("covariance", [](const Rls& rls) { return array2(rls.covariance()); })
       .def_property_readonly("samples", &Rls::samples);
+
+  py::enum_<ContactLaw>(m, "ContactLaw", "The contact law along the normal.")
+      .value("KELVIN_VOIGT", ContactLaw::kKelvinVoigt)
+      .value("HUNT_CROSSLEY", ContactLaw::kHuntCrossley);
+  py::class_<ContactParams>(m, "ContactParams",
+                            "A contact law: f = k d0 (d/d0)^n + c d_dot (Kelvin-Voigt) or k d0 (d/d0)^n (1 + lambda d_dot) "
+                            "(Hunt-Crossley), d = x - surface the penetration.")
+      .def(py::init<>())
+      .def_readwrite("law", &ContactParams::law)
+      .def_readwrite("stiffness", &ContactParams::stiffness, "k, the secant stiffness at reference_depth [N/m]")
+      .def_readwrite("damping", &ContactParams::damping, "c [N s/m] (Kelvin-Voigt) or lambda [s/m] (Hunt-Crossley)")
+      .def_readwrite("exponent", &ContactParams::exponent, "n >= 1")
+      .def_readwrite("reference_depth", &ContactParams::reference_depth, "d0 [m]")
+      .def_readwrite("surface", &ContactParams::surface, "s [m]: contact for x > s");
+  m.def("validate_contact", [](const ContactParams& p) { return validate(p); }, py::arg("params"),
+        "OK, NON_FINITE_INPUT or INVALID_ARGUMENT.");
+  m.def("contact_force", [](const ContactParams& p, double x, double v) {
+    double f = 0.0;
+    check(contactForce(p, x, v, f), "contact_force");
+    return f;
+  }, py::arg("params"), py::arg("x"), py::arg("v"), "The law's force [N] (>= 0) at position x [m], rate v [m/s].");
+  using Adapt = ContactAdaptationOptions;
+  py::class_<Adapt>(m, "ContactAdaptationOptions", "How an AdaptiveContactModel learns (see docs/haptics.md).")
+      .def(py::init<>())
+      .def_readwrite("forgetting", &Adapt::forgetting)
+      .def_readwrite("force_noise", &Adapt::force_noise, "[N]")
+      .def_readwrite("model_tolerance", &Adapt::model_tolerance)
+      .def_readwrite("contact_force", &Adapt::contact_force, "[N]")
+      .def_readwrite("min_depth", &Adapt::min_depth, "[m]")
+      .def_readwrite("stiffness_sd", &Adapt::stiffness_sd, "of ln k")
+      .def_readwrite("damping_sd", &Adapt::damping_sd)
+      .def_readwrite("surface_sd", &Adapt::surface_sd, "[m]")
+      .def_readwrite("exponent_sd", &Adapt::exponent_sd)
+      .def_readwrite("max_exponent", &Adapt::max_exponent)
+      .def_readwrite("relocate", &Adapt::relocate)
+      .def_readwrite("confirm_contact", &Adapt::confirm_contact)
+      .def_readwrite("rise_cycles", &Adapt::rise_cycles)
+      .def_readwrite("detect_changes", &Adapt::detect_changes)
+      .def_readwrite("change_drift", &Adapt::change_drift)
+      .def_readwrite("change_threshold", &Adapt::change_threshold)
+      .def_readwrite("change_warmup", &Adapt::change_warmup)
+      .def_readwrite("rebase_min_depth", &Adapt::rebase_min_depth, "[m]");
+  py::enum_<ContactUpdate>(m, "ContactUpdate", "What a report changed.")
+      .value("NONE", ContactUpdate::kNone)
+      .value("ADAPTED", ContactUpdate::kAdapted)
+      .value("RELOCATED", ContactUpdate::kRelocated)
+      .value("REBASED", ContactUpdate::kRebased);
+  py::class_<AdaptiveContactModel>(m, "AdaptiveContactModel",
+                                   "A contact law whose stiffness, damping, exponent and surface follow the slave's reports.")
+      .def(py::init<const ContactParams&, const Adapt&>(), py::arg("prior"), py::arg("options") = Adapt{},
+           "InvalidInput naming an invalid field.")
+      .def("predict", [](AdaptiveContactModel& a, double x, double v) {
+        AdaptiveContactModel::Force f = AdaptiveContactModel::Force::Zero();
+        check(a.predict(ContactCommand{x, v}, f), "predict");
+        return f(0);
+      }, py::arg("x"), py::arg("v"), "One rendering cycle: the force [N] for the command (advances the rendered law).")
+      .def("force", [](const AdaptiveContactModel& a, double x, double v) {
+        double f = 0.0;
+        check(a.force(ContactCommand{x, v}, f), "force");
+        return f;
+      }, py::arg("x"), py::arg("v"), "The rendered law's force [N], without advancing it.")
+      .def("report", [](AdaptiveContactModel& a, double x, double v, double measured) {
+        ContactUpdate what = ContactUpdate::kNone;
+        const Status s = a.report(ContactCommand{x, v}, measured, what);
+        if (s != Status::kOk && s != Status::kThresholdReached) check(s, "report");
+        return what;
+      }, py::arg("x"), py::arg("v"), py::arg("measured"), "One slave report (position, rate, measured force [N]).")
+      .def_property_readonly("params", &AdaptiveContactModel::params, "the estimate")
+      .def_property_readonly("rendered", &AdaptiveContactModel::rendered, "what predict renders")
+      .def_property_readonly("confirmed", &AdaptiveContactModel::confirmed)
+      .def_property_readonly("residual", &AdaptiveContactModel::residual)
+      .def_property_readonly("adaptations", &AdaptiveContactModel::adaptations)
+      .def_property_readonly("relocations", &AdaptiveContactModel::relocations)
+      .def_property_readonly("changes", &AdaptiveContactModel::changes);
+  py::class_<CusumOptions>(m, "CusumOptions", "Drift and threshold of a CusumDetector, in normalised residuals.")
+      .def(py::init<>())
+      .def_readwrite("drift", &CusumOptions::drift)
+      .def_readwrite("threshold", &CusumOptions::threshold);
+  py::class_<CusumDetector> cusum(m, "CusumDetector", "Two-sided CUSUM on a normalised residual.");
+  py::enum_<CusumDetector::Change>(cusum, "Change")
+      .value("NONE", CusumDetector::Change::kNone)
+      .value("UP", CusumDetector::Change::kUp)
+      .value("DOWN", CusumDetector::Change::kDown);
+  cusum.def(py::init([](const CusumOptions& o) {
+         if (!(o.drift > 0.0) || !std::isfinite(o.drift)) throw InvalidInput("CusumOptions.drift", "must be finite and > 0");
+         if (!(o.threshold > 0.0) || !std::isfinite(o.threshold))
+           throw InvalidInput("CusumOptions.threshold", "must be finite and > 0");
+         return CusumDetector(o);
+       }), py::arg("options") = CusumOptions{})
+      .def("update", &CusumDetector::update, py::arg("z"), "One residual; the change it detected (the sums restart).")
+      .def("reset", &CusumDetector::reset)
+      .def_property_readonly("high", &CusumDetector::high)
+      .def_property_readonly("low", &CusumDetector::low);
 }
 
 }  // namespace fulcrum::python

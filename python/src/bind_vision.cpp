@@ -18,26 +18,33 @@ using Rig = StereoRig<double>;
 
 /// The generic law for an R×6 interaction matrix (fixed sizes: 1 to 4 points, or a stereo point).
 template <int R>
-std::pair<Status, std::pair<py::array_t<double>, int>> ibvs(const Array& L, const Array& e, const LawOptions<double>& o) {
+std::pair<Status, std::pair<py::array_t<double>, int>> ibvs(const Array& L, const Array& e, const LawOptions<double>& o,
+                                                            bool stereo_point) {
   const Eigen::Matrix<double, R, 6> Lm = Eigen::Map<const Eigen::Matrix<double, R, 6, Eigen::RowMajor>>(L.data());
   const Eigen::Matrix<double, R, 1> em = Eigen::Map<const Eigen::Matrix<double, R, 1>>(e.data());
   core::Twist<double> xi;
   int rank = 0;
-  const Status s = ibvsVelocity(Lm, em, o, xi, &rank);
+  Status s = Status::kOk;
+  if constexpr (R == 4) {
+    s = stereo_point ? ibvsVelocity(StereoPointInteraction<double>(Lm), em, o, xi, &rank) : ibvsVelocity(Lm, em, o, xi, &rank);
+  } else {
+    s = ibvsVelocity(Lm, em, o, xi, &rank);
+  }
   return {s, {array(xi), rank}};
 }
 
 std::pair<Status, std::pair<py::array_t<double>, int>> ibvsAny(const py::handle& L_obj, const py::handle& e_obj,
-                                                               const LawOptions<double>& o) {
+                                                               const LawOptions<double>& o, bool stereo_point) {
   const Array L = Array::ensure(L_obj);
   if (!L || L.ndim() != 2 || L.shape(1) != 6) throw py::value_error("L: expected an (R, 6) array");
   const py::ssize_t r = L.shape(0);
   const Array e = shaped(e_obj, "e", {r});
+  if (stereo_point && r != 4) throw py::value_error("L: stereo_point needs the (4, 6) matrix of one point, got " + std::to_string(r) + " rows");
   switch (r) {
-    case 2: return ibvs<2>(L, e, o);
-    case 4: return ibvs<4>(L, e, o);
-    case 6: return ibvs<6>(L, e, o);
-    case 8: return ibvs<8>(L, e, o);
+    case 2: return ibvs<2>(L, e, o, false);
+    case 4: return ibvs<4>(L, e, o, stereo_point);
+    case 6: return ibvs<6>(L, e, o, false);
+    case 8: return ibvs<8>(L, e, o, false);
     default: throw py::value_error("L: R must be 2, 4, 6 or 8 rows (1 to 4 image points), got " + std::to_string(r));
   }
 }
@@ -143,19 +150,68 @@ void bindVision(py::module_& m) {
                      "singular values below this * sigma_max are dropped")
       .def_readwrite("rank", &LawOptions<double>::rank, ">= 0: keep exactly this many singular values");
   m.def("ibvs_velocity_status", &ibvsAny, py::arg("L"), py::arg("e"), py::arg("options") = LawOptions<double>{},
+        py::arg("stereo_point") = false,
         "(Status, (twist (6,), rank used)): xi = -lambda L+ e (eq. 17); the twist is zero on failure.");
-  m.def("ibvs_velocity", [](const py::handle& L, const py::handle& e, const LawOptions<double>& o) {
-    auto [s, out] = ibvsAny(L, e, o);
+  m.def("ibvs_velocity", [](const py::handle& L, const py::handle& e, const LawOptions<double>& o, bool stereo_point) {
+    auto [s, out] = ibvsAny(L, e, o, stereo_point);
     check(s, "ibvs_velocity");
     return out;
-  }, py::arg("L"), py::arg("e"), py::arg("options") = LawOptions<double>{},
-        "(twist (6,), rank used) of the generic law, L (R, 6) with R in {2, 4, 6, 8}.");
+  }, py::arg("L"), py::arg("e"), py::arg("options") = LawOptions<double>{}, py::arg("stereo_point") = false,
+        "(twist (6,), rank used) of the generic law, L (R, 6) with R in {2, 4, 6, 8}; stereo_point=True: L is one "
+        "point's stereo matrix (eq. 18), rank 3 by construction, kept without a threshold (StereoPointInteraction).");
   m.def("stereo_point_velocity", [](const py::handle& P, const py::handle& e, const py::handle& T, double gain) {
     core::Twist<double> xi;
     check(stereoPointVelocity(vec<3>(P, "P_left"), vec<4>(e, "e"), rigid(T, "T_R_L"), gain, xi), "stereo_point_velocity");
     return array(xi);
   }, py::arg("P_left"), py::arg("e"), py::arg("T_R_L"), py::arg("gain"),
         "The structured one-point stereo law: the rig's twist (6,) in the left-camera frame, exactly rank 3.");
+  using Refiner = StereoRotationRefiner<double>;
+  py::class_<StereoRefinerOptions<double>>(m, "StereoRefinerOptions", "Prior and thresholds of StereoRotationRefiner.")
+      .def(py::init<>())
+      .def_readwrite("prior_angle", &StereoRefinerOptions<double>::prior_angle, "sigma of the prior on the correction [rad]")
+      .def_readwrite("image_sigma", &StereoRefinerOptions<double>::image_sigma, "sigma of a right-image residual (normalised)")
+      .def_readwrite("min_motion", &StereoRefinerOptions<double>::min_motion, "store after the tool moved this far [m]")
+      .def_readwrite("max_angle", &StereoRefinerOptions<double>::max_angle, "larger corrections are refused [rad]")
+      .def_readwrite("max_ray_angle", &StereoRefinerOptions<double>::max_ray_angle,
+                     "chain points farther off the left ray are refused [rad]");
+  py::class_<Refiner>(m, "StereoRotationRefiner",
+                      "The right camera's rotation refined on line from a point (the tool tip) of known depth.")
+      .def(py::init([](const py::handle& T, const StereoRefinerOptions<double>& o) { return Refiner(rigid(T, "T_R_L"), o); }),
+           py::arg("T_R_L"), py::arg("options") = StereoRefinerOptions<double>{})
+      .def("add", [](Refiner& r, const py::handle& P, const py::handle& xl, const py::handle& xr) {
+        return r.add(vec<3>(P, "P_left"), vec2(xl, "x_left"), vec2(xr, "x_right"));
+      }, py::arg("P_left"), py::arg("x_left"), py::arg("x_right"),
+           "Adds an observation (chain point [m], normalised left and right points); the Status says whether it was used.")
+      .def_property_readonly("refined", [](const Refiner& r) { return array(r.refined()); }, "refined T_R_L (4, 4)")
+      .def_property_readonly("correction", [](const Refiner& r) { return array(r.correction()); }, "rotation vector [rad]")
+      .def_property_readonly("count", &Refiner::count)
+      .def("reset", &Refiner::reset);
+  using Registration = RegistrationEstimator<double>;
+  py::class_<RegistrationOptions<double>>(m, "RegistrationOptions", "Thresholds and prior of RegistrationEstimator.")
+      .def(py::init<>())
+      .def_readwrite("min_pairs", &RegistrationOptions<double>::min_pairs)
+      .def_readwrite("min_spread", &RegistrationOptions<double>::min_spread, "[m]")
+      .def_readwrite("min_motion", &RegistrationOptions<double>::min_motion, "[m]")
+      .def_readwrite("prior_spread", &RegistrationOptions<double>::prior_spread, "half-width of the prior's virtual pairs [m]");
+  py::class_<Registration>(m, "RegistrationEstimator", "A rigid registration P_observed ~ T P_model by Eigen's umeyama over the last 64 pairs.")
+      .def(py::init<const RegistrationOptions<double>&>(), py::arg("options") = RegistrationOptions<double>{})
+      .def("add", [](Registration& r, const py::handle& a, const py::handle& b) {
+        return r.add(vec<3>(a, "P_model"), vec<3>(b, "P_observed"));
+      }, py::arg("P_model"), py::arg("P_observed"), "Stores a pair; the Status says whether it was stored.")
+      .def("estimate_status", [](const Registration& r) {
+        core::Isometry3<double> T = core::Isometry3<double>::Identity();
+        double rms = 0;
+        const Status s = r.estimate(T, &rms);
+        return std::make_pair(s, std::make_pair(array(T), rms));
+      }, "(Status, (T (4, 4), RMS residual [m])).")
+      .def("estimate", [](const Registration& r) {
+        core::Isometry3<double> T = core::Isometry3<double>::Identity();
+        double rms = 0;
+        check(r.estimate(T, &rms), "RegistrationEstimator.estimate");
+        return std::make_pair(array(T), rms);
+      }, "(T (4, 4), RMS residual [m]); raises StatusError when there are too few pairs.")
+      .def_property_readonly("count", &Registration::count)
+      .def("reset", &Registration::reset);
   m.def("stereo_point_motion", [](const py::handle& P, const py::handle& e, const py::handle& T, double gain) {
     Eigen::Vector3d v;
     check(stereoPointMotion(vec<3>(P, "P_left"), vec<4>(e, "e"), rigid(T, "T_R_L"), gain, v), "stereo_point_motion");

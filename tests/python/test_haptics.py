@@ -5,6 +5,8 @@ import pytest
 import fulcrum
 from fulcrum import haptics as h
 
+RNG = np.random.default_rng(11)
+
 TRUE = (450.0, 2.0e4, 0.12)  # eps [N/m], tau [N s/m^2], m g [N]
 
 
@@ -83,3 +85,48 @@ def test_the_rest_of_the_haptics_bindings():
     m = h.IncisionForceModel(fit.params, 0.0)
     assert m.start == 0.0 and m.params.stiffness == fit.params.stiffness
     assert "IncisionForceParams(" in repr(fit.params)
+
+
+def test_contact_laws_against_their_formulas():
+    p = h.ContactParams()
+    p.stiffness, p.damping, p.exponent, p.reference_depth, p.surface = 800.0, 3.0, 1.5, 0.004, 0.001
+    x, v = 0.006, 0.02
+    d = x - p.surface
+    assert h.contact_force(p, x, v) == pytest.approx(800.0 * 0.004 * (d / 0.004) ** 1.5 + 3.0 * v, rel=1e-14)
+    p.law = h.ContactLaw.HUNT_CROSSLEY
+    p.damping = 0.5
+    assert h.contact_force(p, x, v) == pytest.approx(800.0 * 0.004 * (d / 0.004) ** 1.5 * (1 + 0.5 * v), rel=1e-14)
+    assert h.contact_force(p, 0.0, -0.01) == 0.0  # free air
+    p.stiffness = float("nan")
+    assert h.validate_contact(p) == fulcrum.Status.NON_FINITE_INPUT
+    with pytest.raises(fulcrum.StatusError):
+        h.contact_force(p, x, v)
+    with pytest.raises(fulcrum.InvalidInput):
+        h.AdaptiveContactModel(p)
+
+
+def test_adaptive_contact_model_finds_stiffness_and_surface():
+    truth = h.ContactParams()
+    truth.stiffness, truth.damping, truth.surface = 1500.0, 2.0, 0.0015  # the prior: 1000 N/m at 0
+    model = h.AdaptiveContactModel(h.ContactParams())
+    for k in range(3000):  # 3 s of 1 kHz presses, 0 to 8 mm
+        t = k * 1e-3
+        x = 0.004 * (1 - np.cos(2 * np.pi * t))
+        v = 0.004 * 2 * np.pi * np.sin(2 * np.pi * t)
+        model.report(x, v, h.contact_force(truth, x, v))
+        model.predict(x, v)
+    assert model.params.stiffness == pytest.approx(1500.0, rel=0.05)
+    assert model.params.surface == pytest.approx(0.0015, abs=2e-4)
+    assert model.adaptations > 1000 and model.relocations >= 1
+    assert model.force(0.006, 0.0) == pytest.approx(h.contact_force(truth, 0.006, 0.0), rel=0.05)
+
+
+def test_cusum_detects_a_shift():
+    c = h.CusumDetector()
+    assert all(c.update(z) == h.CusumDetector.Change.NONE for z in RNG.normal(0, 1, 2000))
+    changes = [c.update(5.0) for _ in range(5)]
+    assert h.CusumDetector.Change.UP in changes
+    opt = h.CusumOptions()
+    opt.drift = 0.0
+    with pytest.raises(fulcrum.InvalidInput):
+        h.CusumDetector(opt)

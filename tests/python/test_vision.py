@@ -142,3 +142,66 @@ def test_distortion_is_the_formula():
     assert np.allclose(d, [x[0] * radial + 2 * c.p1 * x[0] * x[1] + c.p2 * (r2 + 2 * x[0] ** 2),
                            x[1] * radial + c.p1 * (r2 + 2 * x[1] ** 2) + 2 * c.p2 * x[0] * x[1]], rtol=0, atol=1e-16)
     assert c.width == 640 and c.height == 480 and c.in_image([c.cx, c.cy])
+
+
+def _rot(axis, angle):
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+
+
+def test_stereo_point_law_keeps_rank_three():
+    T = rig().T_R_L
+    P = np.array([0.01, -0.004, 0.09])
+    Pr = T[:3, :3] @ P + T[:3, 3]
+    # a right depth half the truth: the plain matrix is rank 4
+    L = v.stereo_interaction(P[:2] / P[2], P[2], Pr[:2] / Pr[2], 0.5 * Pr[2], T)
+    e = np.array([0.01, 0.002, 0.011, 0.0])
+    _, r_plain = v.ibvs_velocity(L, e)
+    xi, r = v.ibvs_velocity(L, e, stereo_point=True)
+    assert r_plain == 4 and r == 3
+    U, S, Vt = np.linalg.svd(L)
+    L3 = (U[:, :3] * S[:3]) @ Vt[:3]
+    np.testing.assert_allclose(xi, -0.5 * np.linalg.pinv(L3) @ e, atol=1e-10)
+    with pytest.raises(ValueError):
+        v.ibvs_velocity(np.zeros((2, 6)), np.zeros(2), stereo_point=True)
+
+
+def test_stereo_rotation_refiner_recovers_a_turned_right_camera():
+    model = rig().T_R_L
+    dR = _rot([0.2, 1.0, -0.1], np.radians(5))
+    truth = np.eye(4)
+    truth[:3, :3] = dR @ model[:3, :3]
+    truth[:3, 3] = dR @ model[:3, 3]
+    ref = v.StereoRotationRefiner(model)
+    for _ in range(50):
+        P = np.array([RNG.uniform(-0.02, 0.02), RNG.uniform(-0.02, 0.02), RNG.uniform(0.06, 0.11)])
+        Pr = truth[:3, :3] @ P + truth[:3, 3]
+        assert ref.add(P, P[:2] / P[2], Pr[:2] / Pr[2]) == fulcrum.Status.OK
+    R_err = ref.refined[:3, :3].T @ truth[:3, :3]
+    assert np.arccos(min(1.0, (np.trace(R_err) - 1) / 2)) < 1e-3
+    assert ref.count == 50
+    assert ref.add([0, 0, np.nan], [0, 0], [0, 0]) == fulcrum.Status.NON_FINITE_INPUT
+
+
+def test_registration_estimator_against_numpy_procrustes():
+    T = np.eye(4)
+    T[:3, :3] = _rot([1, -2, 0.5], np.radians(30))
+    T[:3, 3] = [0.004, -0.008, 0.005]
+    opt = v.RegistrationOptions()
+    opt.prior_spread = 0.0
+    est = v.RegistrationEstimator(opt)
+    assert est.estimate_status()[0] == fulcrum.Status.NOT_READY
+    src = RNG.uniform(-0.015, 0.015, (40, 3)) + [0, 0, 0.08]
+    dst = src @ T[:3, :3].T + T[:3, 3] + RNG.normal(0, 1e-4, (40, 3))
+    for a, b in zip(src, dst):
+        assert est.add(a, b) == fulcrum.Status.OK
+    E, rms = est.estimate()
+    # Kabsch in NumPy
+    ms, md = src.mean(0), dst.mean(0)
+    U, _, Vt = np.linalg.svd((dst - md).T @ (src - ms))
+    D = np.diag([1, 1, np.linalg.det(U @ Vt)])
+    R = U @ D @ Vt
+    np.testing.assert_allclose(E[:3, :3], R, atol=1e-12)
+    np.testing.assert_allclose(E[:3, 3], md - R @ ms, atol=1e-12)
+    assert 0 < rms < 3e-4

@@ -76,14 +76,12 @@ struct ServoRun {
   kinematics::ArmJoints<double> q_final;  ///< the instrument's joints at the end
   Vector3d deflection{0, 0, 0};           ///< the run's true tip offset in the tip frame [m]
   int registration_updates = 0;           ///< registration re-estimations by the servo
-  /// How far the servo's registration puts the target from where it is, at the start (the model's
-  /// registration error there) and at the end (after the servo's on-line correction) [m].
+  /// How far the servo's registration puts the target from where it is at the start (the model's
+  /// registration error there) [m].
   double registration_error_start = 0;
-  double registration_error_end = 0;
-  /// The stereo model's extrinsic rotation error at the start and at the end (after the servo's
-  /// on-line refinement) [rad].
-  double extrinsic_error_start = 0;
-  double extrinsic_error_end = 0;
+  double registration_error_end = 0;  ///< the same at the end, after the servo's on-line correction [m]
+  double extrinsic_error_start = 0;  ///< the stereo model's extrinsic rotation error at the start [rad]
+  double extrinsic_error_end = 0;    ///< the same at the end, after the servo's on-line refinement [rad]
   std::vector<ServoFrame> frames;        ///< per-frame traces when `ServoLoopOptions::record`
 };
 

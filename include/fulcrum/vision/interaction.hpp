@@ -78,12 +78,13 @@ template <class Scalar>
 template <class Scalar>
 class StereoPointInteraction : public Eigen::Matrix<Scalar, 4, 6> {
  public:
-  using Base = Eigen::Matrix<Scalar, 4, 6>;
+  using Base = Eigen::Matrix<Scalar, 4, 6>;  ///< the plain matrix
   static constexpr int kRank = 3;  ///< the rank of one point's stereo interaction
-  StereoPointInteraction() : Base(Base::Zero()) {}
+  StereoPointInteraction() : Base(Base::Zero()) {}  ///< a zero matrix
   /// From any 4×6 expression (the caller vouches that it is one point's stereo interaction).
   template <class Derived>
   StereoPointInteraction(const Eigen::MatrixBase<Derived>& other) : Base(other) {}  // NOLINT(google-explicit-constructor): Eigen-style
+  /// Assigns any 4×6 expression.
   template <class Derived>
   StereoPointInteraction& operator=(const Eigen::MatrixBase<Derived>& other) {
     Base::operator=(other);
