@@ -40,7 +40,7 @@ struct SwitchingOptions {
   DepthSource depth = DepthSource::kKinematic;  ///< depth of the IBVS law
   /// Refine the stereo model's extrinsic rotation on line from the tool's image points and its depth
   /// from the chain (`StereoRotationRefiner`), and triangulate the target with the refined rig. Until
-  /// the tool has been seen once, the stereo model is unchecked and PBVS aims at the target's left ray
+  /// the tool has been seen in both images, the stereo model is unchecked and PBVS aims at the target's left ray
   /// at the chain tool's depth (the move that brings the tool into view) instead of trusting its depth.
   bool refine_extrinsics = true;
   StereoRefinerOptions<Scalar> refiner{};  ///< the refiner's prior and thresholds
@@ -121,13 +121,14 @@ struct ServoState {
 /// - A wrong stereo calibration: every frame the tool is seen refines the model's extrinsic rotation
 ///   from the tool's depth in the chain (`refine_extrinsics`), and the target is triangulated again
 ///   with the refined rig, so a few degrees of rotation error do not turn the target's depth into
-///   nonsense (or put it behind the cameras). Until the tool has been seen, PBVS aims at the target's
-///   ray at the tool's depth.
+///   nonsense (or put it behind the cameras). Until the tool has been seen in both images, PBVS aims
+///   at the target's ray at the tool's depth.
 /// - A wrong registration: every frame the tool is seen at a new place adds a pair (chain tip,
-///   triangulated tip; or, seen by one camera only, the point of its ray at the chain's depth), and the registration is re-estimated from the pairs so far
-///   (`recover_registration`); the servo works in the corrected frame (the chain's tip mapped into
-///   the camera frame by the correction, the command mapped back into the chain's frame), so when the
-///   tool leaves the image or IBVS cannot start, PBVS goes on with what the tool showed.
+///   triangulated tip; or, seen by one camera only, the point of its ray at the chain's depth), and
+///   the registration is re-estimated from the pairs so far (`recover_registration`); the servo works
+///   in the corrected frame (the chain's tip mapped into the camera frame by the correction, the
+///   command mapped back into the chain's frame), so when the tool leaves the image or IBVS cannot
+///   start, PBVS goes on with what the tool showed.
 ///
 /// `step` is `noexcept` and allocation-free; on bad input it returns a status and a zero command.
 template <class Scalar>
@@ -164,6 +165,7 @@ class SwitchingServo {
     const bool seen_left = m.tool_detected && normalizeOne(rig_.left, m.tool_left, xl);
     const bool seen_right = m.tool_detected && normalizeOne(rig_.right, m.tool_right, xr);
     const bool seen = seen_left && seen_right;
+    stereo_seen_ = stereo_seen_ || seen;
     // The chain's own depth, not the registration-corrected one: the correction is fitted to the
     // refined stereo, and feeding it back would let the two settle on the refiner's prior.
     if (seen && options_.refine_extrinsics && refiner_.add(m.tool_in_camera, xl, xr) == Status::kOk) {
@@ -188,8 +190,8 @@ class SwitchingServo {
     if (have_target_features_) {  // again every frame: the rig may have been refined
       Vector3<Scalar> p;
       const auto tl_now = target_features_.template head<2>();
-      if (options_.refine_extrinsics && refiner_.count() == 0 && tool.z() > Scalar(0)) {
-        // An unchecked stereo model: the target's ray at the tool's depth.
+      if (options_.refine_extrinsics && !stereo_seen_ && tool.z() > Scalar(0)) {
+        // The stereo model not yet checked against the tool: the target's ray at the tool's depth.
         state_.target = tool.z() * Vector3<Scalar>(tl_now.x(), tl_now.y(), Scalar(1));
         have_target_ = true;
       } else if (rig_.triangulateMidpoint(tl_now, target_features_.template tail<2>(), p) == Status::kOk) {
@@ -259,6 +261,7 @@ class SwitchingServo {
     state_ = ServoState<Scalar>{};
     have_target_ = false;
     have_target_features_ = false;
+    stereo_seen_ = false;
     lost_count_ = 0;
     offset_.setZero();
     refiner_.reset();
@@ -295,8 +298,7 @@ class SwitchingServo {
 
   bool normalizePair(const Vector2<Scalar>& pl, const Vector2<Scalar>& pr, Vector2<Scalar>& xl,
                      Vector2<Scalar>& xr) const noexcept {
-    if (!core::allFinite(pl, pr) || !rig_.left.inImage(pl) || !rig_.right.inImage(pr)) return false;
-    return rig_.left.normalize(pl, xl) == Status::kOk && rig_.right.normalize(pr, xr) == Status::kOk;
+    return normalizeOne(rig_.left, pl, xl) && normalizeOne(rig_.right, pr, xr);
   }
 
   // A zero command that restarts the continuity term from rest.
@@ -324,6 +326,7 @@ class SwitchingServo {
   Eigen::Matrix<Scalar, 4, 1> target_features_ = Eigen::Matrix<Scalar, 4, 1>::Zero();
   bool have_target_ = false;
   bool have_target_features_ = false;
+  bool stereo_seen_ = false;  // the tool has been seen in both images (the stereo model checked)
   int lost_count_ = 0;
   Vector3<Scalar> last_law_ = Vector3<Scalar>::Zero();
   Vector3<Scalar> offset_ = Vector3<Scalar>::Zero();
