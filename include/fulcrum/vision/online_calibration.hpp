@@ -103,8 +103,14 @@ class StereoRotationRefiner {
     next_ = (next_ + 1) % Capacity;
     if (count_ < Capacity) ++count_;
     Vector3<Scalar> d = delta_;
-    for (int it = 0; it < 3; ++it) d -= step(d);
-    if (!core::allFinite(d) || !(d.norm() <= options_.max_angle)) {  // undo: the estimate stays
+    core::Matrix3<Scalar> dR;
+    bool ok = true;
+    for (int it = 0; it < 3 && ok; ++it) {
+      ok = core::expSO3(d, dR) == Status::kOk;
+      if (ok) d -= step(dR, d);
+    }
+    ok = ok && core::allFinite(d) && d.norm() <= options_.max_angle && core::expSO3(d, dR) == Status::kOk;
+    if (!ok) {  // undo: the estimate stays
       next_ = (next_ + Capacity - 1) % Capacity;
       obs_[next_] = previous;
       count_ = previous_count;
@@ -112,7 +118,6 @@ class StereoRotationRefiner {
     }
     last_ = P;
     delta_ = d;
-    const core::Matrix3<Scalar> dR = rotation(delta_);
     T_refined_.linear() = dR * T_model_.linear();
     T_refined_.translation() = dR * T_model_.translation();
     return Status::kOk;
@@ -138,16 +143,9 @@ class StereoRotationRefiner {
     Vector2<Scalar> x_right = Vector2<Scalar>::Zero();
   };
 
-  static core::Matrix3<Scalar> rotation(const Vector3<Scalar>& d) noexcept {
-    const Scalar a = d.norm();
-    if (!(a > Scalar(0))) return core::Matrix3<Scalar>::Identity();
-    return Eigen::AngleAxis<Scalar>(a, d / a).toRotationMatrix();
-  }
-
-  // One Gauss–Newton step of the prior-weighted problem at d (the Jacobian of δR·Q taken as −[δR·Q]×,
-  // exact at d = 0; the residuals are exact, so the fixed point is the minimiser).
-  Vector3<Scalar> step(const Vector3<Scalar>& d) const noexcept {
-    const core::Matrix3<Scalar> dR = rotation(d);
+  // One Gauss–Newton step of the prior-weighted problem at d, dR = exp([d]×) (the Jacobian of δR·Q
+  // taken as −[δR·Q]×, exact at d = 0; the residuals are exact, so the fixed point is the minimiser).
+  Vector3<Scalar> step(const core::Matrix3<Scalar>& dR, const Vector3<Scalar>& d) const noexcept {
     const Scalar wp = Scalar(1) / (options_.prior_angle * options_.prior_angle);
     const Scalar wi = Scalar(1) / (options_.image_sigma * options_.image_sigma);
     core::Matrix3<Scalar> H = wp * core::Matrix3<Scalar>::Identity();

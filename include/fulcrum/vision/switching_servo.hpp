@@ -171,10 +171,14 @@ class SwitchingServo {
     if (seen && options_.refine_extrinsics && refiner_.add(m.tool_in_camera, xl, xr) == Status::kOk) {
       rig_.T_R_L = refiner_.refined();
     }
+    // The tool triangulated once per frame (with the rig as refined): the registration's pair and
+    // the IBVS law's triangulated depth.
+    Vector3<Scalar> tool_tri = Vector3<Scalar>::Zero();
+    const bool triangulated = seen && rig_.triangulateMidpoint(xl, xr, tool_tri) == Status::kOk;
     if ((seen_left || seen_right) && options_.recover_registration) {
-      Vector3<Scalar> p;
+      Vector3<Scalar> p = tool_tri;
       core::Isometry3<Scalar> T;
-      if (observedTool(seen_left, seen_right, xl, xr, m.tool_in_camera.z(), p) &&
+      if ((seen ? triangulated : rayAtDepth(seen_left, xl, xr, m.tool_in_camera.z(), p)) &&
           registration_.add(m.tool_in_camera, p) == Status::kOk &&
           registration_.estimate(T) == Status::kOk) {  // kStale: not moved; kNotReady: too few pairs
         state_.T_camera_chain = T;
@@ -211,10 +215,7 @@ class SwitchingServo {
       e << xl, xr;
       e -= target_features_;
       Vector3<Scalar> P = tool;
-      if (options_.depth == DepthSource::kTriangulated) {
-        Vector3<Scalar> Pt;
-        if (rig_.triangulateMidpoint(xl, xr, Pt) == Status::kOk) P = Pt;
-      }
+      if (options_.depth == DepthSource::kTriangulated && triangulated) P = tool_tri;
       if (stereoPointMotion(P, e, rig_.T_R_L, options_.ibvs_gain, v) == Status::kOk) {
         next = ServoMode::kIbvs;
         why = ServoReason::kSeenAndNear;
@@ -279,11 +280,10 @@ class SwitchingServo {
     return core::allFinite(pixel) && camera.inImage(pixel) && camera.normalize(pixel, x) == Status::kOk;
   }
 
-  // The tool as the images place it, left-camera frame: triangulated when both see it; seen by one
-  // camera, the point of its ray at the chain's depth z (lateral information only).
-  bool observedTool(bool left, bool right, const Vector2<Scalar>& xl, const Vector2<Scalar>& xr, Scalar z,
-                    Vector3<Scalar>& p) const noexcept {
-    if (left && right) return rig_.triangulateMidpoint(xl, xr, p) == Status::kOk;
+  // The tool seen by one camera only (the left when `left`): the point of its ray at the chain's depth
+  // z, left-camera frame (lateral information only).
+  bool rayAtDepth(bool left, const Vector2<Scalar>& xl, const Vector2<Scalar>& xr, Scalar z,
+                  Vector3<Scalar>& p) const noexcept {
     if (!(z > Scalar(0))) return false;
     if (left) {
       p = z * Vector3<Scalar>(xl.x(), xl.y(), Scalar(1));
