@@ -19,6 +19,10 @@ if(orocos_kdl_FOUND)
   target_link_libraries(fulcrum_bench_kinematics PRIVATE ${orocos_kdl_LIBRARIES})
 endif()
 
+# The inverse against forward in a plain timing loop (an outside harness's view; docs/benchmarks.md).
+add_executable(fulcrum_ik_ratio kinematics/ik_ratio.cpp)
+target_link_libraries(fulcrum_ik_ratio PRIVATE fulcrum::kinematics fulcrum_warnings)
+
 fulcrum_add_benchmark(fulcrum_bench_trajectory trajectory trajectory/bench_trajectory.cpp)
 
 fulcrum_add_benchmark(fulcrum_bench_task task task/bench_task.cpp)

@@ -234,7 +234,7 @@ TYPED_TEST(RotationTest, LoopFunctionsDoNotAllocate) {
   const Quaternion<S> q1(Eigen::AngleAxis<S>(S(1), Vector3<S>::UnitY()));
   Quaternion<S> q;
   Vector3<S> omega(S(0.1), S(0.2), S(0.3));
-  Matrix3<S> R;
+  Matrix3<S> R = Matrix3<S>::Identity();  // GCC 12 cannot see that expSO3 fills it
   S angle;
   Vector3<S> axis;
   FULCRUM_EXPECT_NO_ALLOCATION({

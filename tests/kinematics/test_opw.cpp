@@ -204,6 +204,41 @@ TEST(Opw, WristSingularityIsExactAndDeterministic) {
   }
 }
 
+
+// A free joint taken from the seed is reduced to (−π, π] like every other output angle, however far
+// the seed has wound (found while vectorising the inverse: seeds beyond ±5π came back unwrapped).
+TEST(Opw, FreeJointFromAWoundSeedIsWrapped) {
+  const OpwParams<double> p = makeRv6sl<double>();
+  JointVector<double> q;
+  q << 0.3, 0.2, 0.1, 0.5, 0.0, 0.4;  // J5 = 0: J4 free in the branches with the original arm
+  Isometry3<double> T;
+  ASSERT_EQ(forward(p, q, T), Status::kOk);
+  int free_branches = 0;
+  for (const double seed4 : {100.0, -100.0, 1e6, -3 * std::numbers::pi, 5 * std::numbers::pi + 0.25}) {
+    JointVector<double> seed = JointVector<double>::Zero();
+    seed(3) = seed4;
+    OpwSolutions<double> sol;
+    ASSERT_EQ(inverse(p, T, seed, sol), Status::kOk);
+    for (int b = 0; b < 8; ++b) {
+      if (!sol.valid[b]) continue;
+      for (int m = 0; m < 6; ++m) {
+        EXPECT_GT(sol.q[b](m), -std::numbers::pi) << "seed " << seed4 << " branch " << b << " joint " << m;
+        EXPECT_LE(sol.q[b](m), std::numbers::pi) << "seed " << seed4 << " branch " << b << " joint " << m;
+      }
+      Isometry3<double> Tb;
+      ASSERT_EQ(forward(p, sol.q[b], Tb), Status::kOk);
+      double dp = 0, dr = 0;
+      poseError(T, Tb, dp, dr);
+      EXPECT_LE(dp, 1e-12) << "seed " << seed4 << " branch " << b;
+      if (b < 4 && sol.singularity[b].wrist < OpwTolerances<double>::kWristFree) {
+        ++free_branches;
+        // J4 is the seed's angle modulo 2π (the seed's own rounding of 1e6 rad aside).
+        EXPECT_LE(maxAngleDiff(sol.q[b].segment<1>(3), seed.segment<1>(3)), 1e-9) << "seed " << seed4;
+      }
+    }
+  }
+  EXPECT_GT(free_branches, 0) << "no branch had J4 free: the test would prove nothing";
+}
 TEST(Opw, ShoulderSingularityWristCentreOnJ1Axis) {
   const OpwParams<double> p = makeRv6sl<double>();
   // Straight up (q = 0 puts the wrist centre at x = a1): find a configuration with the wrist centre on
@@ -312,6 +347,28 @@ TEST(Opw, NonFiniteAndNonRigidInputGiveStatus) {
   EXPECT_EQ(inverse(p, T, sol), Status::kNotNormalized);
   T.linear() = Eigen::Matrix3d::Identity();
   EXPECT_EQ(inverse(p, T, q, sol), Status::kNonFiniteInput) << "NaN seed";
+  // Every one of the pose's 16 stored coefficients and the seed's 6, NaN and ±Inf: refused, the
+  // output untouched (the inverse tests them in SIMD packets, not one by one).
+  T.translation() << 0.4, 0, 0.6;
+  OpwSolutions<double> before;
+  ASSERT_EQ(inverse(p, T, before), Status::kOk);
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity()}) {
+    for (int i = 0; i < 16; ++i) {
+      Isometry3<double> Tb = T;
+      Tb.matrix().data()[i] = bad;
+      OpwSolutions<double> out = before;
+      EXPECT_EQ(inverse(p, Tb, out), Status::kNonFiniteInput) << "pose coefficient " << i;
+      for (int b = 0; b < 8; ++b) EXPECT_EQ(out.q[b], before.q[b]) << "output touched, coefficient " << i;
+    }
+    for (int i = 0; i < 6; ++i) {
+      JointVector<double> seed = JointVector<double>::Zero();
+      seed(i) = bad;
+      OpwSolutions<double> out = before;
+      EXPECT_EQ(inverse(p, T, seed, out), Status::kNonFiniteInput) << "seed " << i;
+      for (int b = 0; b < 8; ++b) EXPECT_EQ(out.q[b], before.q[b]) << "output touched, seed " << i;
+    }
+  }
 }
 
 TEST(Opw, InvalidParametersThrowNamingTheField) {

@@ -78,22 +78,32 @@ inline Packet atan2Packet(const Packet& y, const Packet& x) noexcept {
   const Packet zero = ei::pset1<Packet>(0.0), one = ei::pset1<Packet>(1.0), sign = ei::pset1<Packet>(-0.0);
   const Packet ax = ei::pabs(x), ay = ei::pabs(y);
   // |y/x| > tan 3π/8: π/2 − atan(x/|y|) (the sign of x in t, so x = ±0 give π/2 exactly);
-  // 0.66 < |y/x|: π/4 + atan((|y| − |x|)/(|y| + |x|)); else atan|y/x|.
+  // 0.66 < |y/x|: π/4 + atan((|y| − |x|)/(|y| + |x|)); else atan|y/x|. `big` and `mid` are disjoint,
+  // so a value that is zero outside its range is a mask `and`, and two of them an `or`.
   const Packet big = ei::pcmp_lt(ei::pmul(ei::pset1<Packet>(kTan3PiOver8), ax), ay);
   const Packet mid = ei::pandnot(ei::pcmp_lt(ei::pmul(ei::pset1<Packet>(0.66), ax), ay), big);
-  const Packet num = ei::pselect(big, ei::pnegate(x), ei::pselect(mid, ei::psub(ay, ax), ay));
-  const Packet den = ei::pselect(big, ay, ei::pselect(mid, ei::padd(ay, ax), ax));
-  const Packet t = ei::pdiv(num, ei::pselect(ei::pcmp_eq(den, zero), one, den));  // x = y = 0: t = 0
+  const Packet num = ei::pselect(big, ei::pxor(x, sign), ei::psub(ay, ei::pand(mid, ax)));
+  const Packet den0 = ei::pselect(big, ay, ei::padd(ax, ei::pand(mid, ay)));
+  const Packet den = ei::padd(den0, ei::pand(ei::pcmp_eq(den0, zero), one));  // x = y = 0: t = 0
+  const Packet t = ei::pdiv(num, den);
   const Packet z = ei::pmul(t, t);
-  Packet p = ei::pset1<Packet>(kAtanP[0]);
-  Packet q = ei::padd(z, ei::pset1<Packet>(kAtanQ[0]));
-  for (int i = 1; i < 5; ++i) {
-    p = ei::padd(ei::pmul(p, z), ei::pset1<Packet>(kAtanP[i]));
-    q = ei::padd(ei::pmul(q, z), ei::pset1<Packet>(kAtanQ[i]));
-  }
-  const Packet base = ei::pselect(big, ei::pset1<Packet>(kPiOver2), ei::pselect(mid, ei::pset1<Packet>(kPiOver4), zero));
-  const Packet tail =
-      ei::pselect(big, ei::pset1<Packet>(kPiOver2Tail), ei::pselect(mid, ei::pset1<Packet>(0.5 * kPiOver2Tail), zero));
+  const Packet p = ei::padd(
+      ei::pmul(ei::padd(ei::pmul(ei::padd(ei::pmul(ei::padd(ei::pmul(ei::pset1<Packet>(kAtanP[0]), z), ei::pset1<Packet>(kAtanP[1])), z),
+                                        ei::pset1<Packet>(kAtanP[2])),
+                               z),
+                      ei::pset1<Packet>(kAtanP[3])),
+               z),
+      ei::pset1<Packet>(kAtanP[4]));
+  const Packet q = ei::padd(
+      ei::pmul(
+          ei::padd(ei::pmul(ei::padd(ei::pmul(ei::padd(ei::pmul(ei::padd(z, ei::pset1<Packet>(kAtanQ[0])), z), ei::pset1<Packet>(kAtanQ[1])), z),
+                                     ei::pset1<Packet>(kAtanQ[2])),
+                            z),
+                   ei::pset1<Packet>(kAtanQ[3])),
+          z),
+      ei::pset1<Packet>(kAtanQ[4]));
+  const Packet base = ei::por(ei::pand(big, ei::pset1<Packet>(kPiOver2)), ei::pand(mid, ei::pset1<Packet>(kPiOver4)));
+  const Packet tail = ei::por(ei::pand(big, ei::pset1<Packet>(kPiOver2Tail)), ei::pand(mid, ei::pset1<Packet>(0.5 * kPiOver2Tail)));
   const Packet a = ei::padd(base, ei::padd(ei::padd(ei::pmul(t, ei::pdiv(ei::pmul(z, p), q)), tail), t));
   // Elsewhere x < 0 (and x = −0, as atan2 has it: the sign bit) reflects: π − a.
   const Packet x_negative = ei::pandnot(ei::pcmp_lt(ei::por(one, ei::pand(x, sign)), zero), big);

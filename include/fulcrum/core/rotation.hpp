@@ -44,8 +44,18 @@ template <class Derived>
   using Scalar = typename Derived::Scalar;
   static_assert(Derived::RowsAtCompileTime == 3 && Derived::ColsAtCompileTime == 3,
                 "isRotation expects a 3x3 matrix");
-  const Matrix3<Scalar> E = R.transpose() * R - Matrix3<Scalar>::Identity();
-  return E.norm() <= Scalar(4) * unitTolerance<Scalar>() && R.determinant() > Scalar(0);
+  // RᵀR − I is symmetric: its three diagonal and three off-diagonal entries, squared Frobenius norm
+  // against the squared tolerance; the determinant as the triple product c0·(c1 × c2). Coefficients
+  // are read with coeff() (no bounds assertion: this runs in every loop-rate pose check).
+  const auto m = [&R](int i, int j) { return R.derived().coeff(i, j); };
+  const auto dot = [&m](int a, int b) { return m(0, a) * m(0, b) + m(1, a) * m(1, b) + m(2, a) * m(2, b); };
+  const Scalar d0 = dot(0, 0) - Scalar(1), d1 = dot(1, 1) - Scalar(1), d2 = dot(2, 2) - Scalar(1);
+  const Scalar o01 = dot(0, 1), o02 = dot(0, 2), o12 = dot(1, 2);
+  const Scalar e2 = d0 * d0 + d1 * d1 + d2 * d2 + Scalar(2) * (o01 * o01 + o02 * o02 + o12 * o12);
+  const Scalar tol = Scalar(4) * unitTolerance<Scalar>();
+  const Scalar det = m(0, 0) * (m(1, 1) * m(2, 2) - m(2, 1) * m(1, 2)) + m(1, 0) * (m(2, 1) * m(0, 2) - m(0, 1) * m(2, 2)) +
+                     m(2, 0) * (m(0, 1) * m(1, 2) - m(1, 1) * m(0, 2));
+  return e2 <= tol * tol && det > Scalar(0);
 }
 
 /// The skew-symmetric (cross-product) matrix of `v`: hat(v)·w = v × w. Pure algebra, no checks.

@@ -157,13 +157,24 @@ template <class Scalar>
   // 0·v is 0 for finite v and NaN for NaN or ±Inf: one sum tells all 19 (no branch per field).
   Scalar zero = Scalar(0) * p.a1 + Scalar(0) * p.a2 + Scalar(0) * p.b + Scalar(0) * p.c1 + Scalar(0) * p.c2 +
                 Scalar(0) * p.c3 + Scalar(0) * p.c4;
-  bool ok = p.c2 > 0 && (p.c3 > 0 || p.a2 != 0) && p.c4 >= 0;
-  for (int i = 0; i < 6; ++i) {
-    zero += Scalar(0) * p.offsets[i] + Scalar(0) * p.signs[i];
-    ok = ok && std::abs(p.offsets[i]) <= Scalar(2 * std::numbers::pi) && std::abs(p.signs[i]) == Scalar(1);
-  }
+  using Six = Eigen::Array<Scalar, 6, 1>;
+  const Eigen::Map<const Six> offsets(p.offsets.data()), signs(p.signs.data());
+  zero += (Scalar(0) * offsets + Scalar(0) * signs).sum();
   if (!(zero == Scalar(0))) return Status::kNonFiniteInput;
+  const bool ok = p.c2 > 0 && (p.c3 > 0 || p.a2 != 0) && p.c4 >= 0 &&
+                  offsets.abs().maxCoeff() <= Scalar(2 * std::numbers::pi) && (signs.abs() - Scalar(1)).abs().maxCoeff() == Scalar(0);
   return ok ? Status::kOk : Status::kInvalidArgument;
+}
+
+/// `core::allFinite` of a fixed-size matrix in SIMD packets: 0·x is ±0 for finite x and NaN for NaN
+/// or ±∞, so the sum of 0·m tells all (no branch per coefficient). Kept here, not in core: summing
+/// every coefficient makes GCC 12 warn (maybe-uninitialized) where a caller's matrix is filled
+/// through a status-returning function, and the loop-rate entry points of this file are where the
+/// branches per coefficient cost.
+template <class Derived>
+[[nodiscard]] inline bool allFiniteSimd(const Eigen::MatrixBase<Derived>& m) noexcept {
+  using Scalar = typename Derived::Scalar;
+  return (m.derived().array() * Scalar(0)).sum() == Scalar(0);
 }
 
 /// a wrapped to (−π, π]; |a| ≤ 5π (atan2 output ± π plus an offset validated to |offset| ≤ 2π).
@@ -176,10 +187,11 @@ inline Scalar wrapAngle(Scalar a) noexcept {
   return a;
 }
 
-/// `wrapAngle` of N angles in Eigen's SIMD packets: each step subtracts or adds 2π where a mask
-/// says so (exact), so no branch depends on the angles. |a| ≤ 5π.
-template <class Scalar, int N>
-inline void wrapAngles(Scalar (&a)[N]) noexcept {
+/// `wrapAngle` of the N angles at `a` in Eigen's SIMD packets: `Down` steps subtract 2π where an
+/// angle is above π, then `Up` steps add 2π where it is at or below −π (each exact, a mask select, so
+/// no branch depends on the angles). −(2·Up + 1)π ≤ a ≤ (2·Down + 1)π.
+template <int Down, int Up, int N, class Scalar>
+inline void wrapAngles(Scalar* a) noexcept {
   namespace ei = Eigen::internal;
   using Packet = typename ei::packet_traits<Scalar>::type;
   constexpr int kSize = ei::packet_traits<Scalar>::size;
@@ -188,10 +200,8 @@ inline void wrapAngles(Scalar (&a)[N]) noexcept {
   int i = 0;
   for (; i + kSize <= N; i += kSize) {
     Packet v = ei::ploadu<Packet>(a + i);
-    v = ei::psub(v, ei::pand(ei::pcmp_lt(pi, v), two_pi));
-    v = ei::psub(v, ei::pand(ei::pcmp_lt(pi, v), two_pi));
-    v = ei::padd(v, ei::pand(ei::pcmp_le(v, minus_pi), two_pi));
-    v = ei::padd(v, ei::pand(ei::pcmp_le(v, minus_pi), two_pi));
+    for (int k = 0; k < Down; ++k) v = ei::psub(v, ei::pand(ei::pcmp_lt(pi, v), two_pi));
+    for (int k = 0; k < Up; ++k) v = ei::padd(v, ei::pand(ei::pcmp_le(v, minus_pi), two_pi));
     ei::pstoreu(a + i, v);
   }
   for (; i < N; ++i) a[i] = wrapAngle(a[i]);
@@ -352,7 +362,11 @@ template <class Scalar>
 /// and J4 follows the seed (the position changes by ~1e-16 m, the orientation stays exact).
 ///
 /// Every angle is carried as a unit complex number (cos, sin) until the end, where the 22 output
-/// angles of all branches are taken in one branch-free `core::fastAtan2Batch`.
+/// angles of all branches are taken in one branch-free `core::fastAtan2Batch`. The two shoulder
+/// choices run side by side as 2-vectors and the four arm branches as 4-vectors (Eigen's SIMD
+/// packets; the elbow choice is the sign of sin φ), so nothing loops per branch; the singular cases
+/// (free J1, J2 or J4, the stretched-elbow correction) patch single lanes. A free joint taken from
+/// the seed is reduced to (−π, π] like the others, whatever the seed's magnitude.
 /// @param p arm geometry (checked on every call: NaN/Inf → `kNonFiniteInput`, otherwise invalid →
 ///        `kInvalidArgument`, see `validate`)
 /// @param T_base_flange target flange pose
@@ -361,178 +375,215 @@ template <class Scalar>
 /// @return `kOk` if at least one branch is valid, `kUnreachable` if none, `kNonFiniteInput`,
 ///         `kInvalidArgument`, `kNotNormalized` (rotation part not orthonormal)
 /// @see [Brandstoetter14]
+// `flatten`: everything the inverse calls is inlined into it, so its speed does not hang on the
+// inliner's budget in the caller's translation unit (with Eigen's assertions on, as in the test and
+// benchmark builds, GCC 12 otherwise left Eigen's small operators out of line: 265 instead of 220 ns).
 template <class Scalar>
-[[nodiscard]] inline Status inverse(const OpwParams<Scalar>& p, const Isometry3<Scalar>& T_base_flange,
+[[nodiscard]] [[gnu::flatten]] inline Status inverse(const OpwParams<Scalar>& p, const Isometry3<Scalar>& T_base_flange,
                                     const JointVector<Scalar>& q_seed, OpwSolutions<Scalar>& out) noexcept {
   using std::abs;
   using std::sqrt;
   using Tol = OpwTolerances<Scalar>;
   if (const Status ps = detail::checkParameters(p); ps != Status::kOk) return ps;
-  if (!core::allFinite(T_base_flange) || !core::allFinite(q_seed)) return Status::kNonFiniteInput;
+  if (!detail::allFiniteSimd(T_base_flange.matrix()) || !detail::allFiniteSimd(q_seed)) return Status::kNonFiniteInput;
   const Matrix3<Scalar> R = T_base_flange.linear();
   if (!core::isRotation(R)) return Status::kNotNormalized;
-  const std::array<Scalar, 6> seed = detail::modelAngles(p, q_seed);
+  // Model angles of the seed, needed only where a joint is free (rare): formed on demand.
+  const auto seed = [&p, &q_seed](int i) { return p.signs[i] * q_seed.coeff(i) - p.offsets[i]; };
   using C = detail::UnitAngle<Scalar>;
 
-  const Vector3<Scalar> Cw = T_base_flange.translation() - p.c4 * R.col(2);  // wrist centre
-  const Scalar r2 = Cw.x() * Cw.x() + Cw.y() * Cw.y();
+  const Vector3<Scalar> Cw = T_base_flange.translation() - p.c4 * Vector3<Scalar>(R.coeff(0, 2), R.coeff(1, 2), R.coeff(2, 2));  // wrist centre
+  const Scalar r2 = Cw.coeff(0) * Cw.coeff(0) + Cw.coeff(1) * Cw.coeff(1);
   const Scalar rho2 = r2 - p.b * p.b;
   if (rho2 < -Tol::kReachSlack * (p.b * p.b + Scalar(1e-30))) return Status::kUnreachable;
   const Scalar rho = sqrt(rho2 > Scalar(0) ? rho2 : Scalar(0));
 
+  // Both shoulder choices side by side (2-vectors, s = 0, 1), then the four branches as 4-vectors in
+  // lane l = 2e + s (elbow e, shoulder s), so that a per-shoulder quantity fills the lanes as two copies
+  // and the elbow choice is the sign of sin φ: SIMD packets throughout, no per-branch loop.
+  using Pair = Eigen::Array<Scalar, 2, 1>;
+  using Lanes = Eigen::Array<Scalar, 4, 1>;
+  const auto both = [](const Pair& v) { return Lanes(v.coeff(0), v.coeff(1), v.coeff(0), v.coeff(1)); };
+  const auto bothSigned = [](const Pair& v) { return Lanes(v.coeff(0), v.coeff(1), -v.coeff(0), -v.coeff(1)); };
+  constexpr Scalar kTiny = std::numeric_limits<Scalar>::min();
+
   // Two shoulder choices: e^{iθ1} = e^{iα}·e^{−iβ} and −e^{iα}·e^{iβ}, α = arg(C_xy), β = arg(ρ + i b).
-  C e1[2];
+  Pair e1_c, e1_s;
   if (p.b == Scalar(0) && rho < Tol::kShoulderFree) {
-    e1[0] = C::fromAngle(seed[0]);  // wrist centre on the J1 axis: J1 is free
-    e1[1] = e1[0].negated();
+    const C seeded = C::fromAngle(seed(0));  // wrist centre on the J1 axis: J1 is free
+    e1_c = Pair(seeded.c, -seeded.c);
+    e1_s = Pair(seeded.s, -seeded.s);
   } else {
-    const Scalar inv_r = Scalar(1) / sqrt(r2);
-    const C alpha{Cw.x() * inv_r, Cw.y() * inv_r};
-    const C beta{rho * inv_r, p.b * inv_r};
-    e1[0] = alpha * beta.conjugate();
-    e1[1] = (alpha * beta).negated();
+    // α·β = (C_x + i C_y)(ρ + i b)/r²: one division, no square root on the way.
+    const Scalar inv_r2 = Scalar(1) / r2;
+    const Scalar pc = Cw.coeff(0) * rho, ps = Cw.coeff(1) * rho, bc = Cw.coeff(0) * p.b, bs = Cw.coeff(1) * p.b;
+    e1_c = Pair(pc + bs, bs - pc) * inv_r2;
+    e1_s = Pair(ps - bc, -(ps + bc)) * inv_r2;
   }
 
   const Scalar k2 = p.a2 * p.a2 + p.c3 * p.c3;
   const Scalar k = sqrt(k2);
   const Scalar inv_k = Scalar(1) / k;
   const C psi3{p.c3 * inv_k, p.a2 * inv_k};
-  const Scalar inv_two_c2k = Scalar(0.5) / (p.c2 * k);
+  const Scalar inv_c2k = Scalar(1) / (p.c2 * k);
+  const Scalar inv_two_c2k = Scalar(0.5) * inv_c2k;
   // Rounding of u and v (below) at a stretched or folded elbow, and the elbow-angle uncertainty it
   // leaves, with a factor 2 of margin: δφ ≈ 2·δv / max(sin φ, √δv) (at φ = 0 a v of δv reads as
   // φ = √(2δv)); measured rounding of v up to 0.6·δv.
-  const Scalar dv = Scalar(4) * std::numeric_limits<Scalar>::epsilon() * (p.c2 + k) * (p.c2 + k) / (p.c2 * k);
+  const Scalar dv = Scalar(4) * std::numeric_limits<Scalar>::epsilon() * (p.c2 + k) * (p.c2 + k) * inv_c2k;
 
   // The arm plane of each shoulder choice: wrist centre (x, z), and the law of cosines in Kahan's
   // factored form, accurate at a stretched and at a folded elbow: u = 1 + cos φ, v = 1 − cos φ, with φ
   // the angle between the upper arm and the forearm line. Reachability is known before `out` is touched.
-  Scalar xs[2], zs[2], ds[2], us[2], vs[2];
+  const Pair xs = Cw.coeff(0) * e1_c + Cw.coeff(1) * e1_s - p.a1;
+  const Scalar z = Cw.coeff(2) - p.c1;
+  const Pair ds = (xs * xs + z * z).sqrt();  // metre-scale values: no overflow, no need for hypot
+  const Pair us = (ds - (p.c2 - k)) * (ds + (p.c2 - k)) * inv_two_c2k;
+  const Pair vs = ((p.c2 + k) - ds) * ((p.c2 + k) + ds) * inv_two_c2k;
   bool reach[2];
-  for (int s = 0; s < 2; ++s) {
-    xs[s] = Cw.x() * e1[s].c + Cw.y() * e1[s].s - p.a1;
-    zs[s] = Cw.z() - p.c1;
-    ds[s] = sqrt(xs[s] * xs[s] + zs[s] * zs[s]);  // metre-scale values: no overflow, no need for hypot
-    us[s] = (ds[s] - (p.c2 - k)) * (ds[s] + (p.c2 - k)) * inv_two_c2k;
-    vs[s] = ((p.c2 + k) - ds[s]) * ((p.c2 + k) + ds[s]) * inv_two_c2k;
-    reach[s] = us[s] >= -Tol::kReachSlack && vs[s] >= -Tol::kReachSlack;  // else beyond reach, or inside the fold
-  }
+  for (int s = 0; s < 2; ++s) reach[s] = us.coeff(s) >= -Tol::kReachSlack && vs.coeff(s) >= -Tol::kReachSlack;  // else beyond reach, or inside the fold
   if (!reach[0] && !reach[1]) return Status::kUnreachable;
 
-  // The unit complex numbers of the output angles as (y, x) pairs for one batched atan2: θ1 of
-  // shoulder s in slot s; θ2…θ6 of branch j = 2s + e (shoulder s, elbow e) in slots [2 + 5j, 7 + 5j);
-  // padded to whole SIMD packets.
-  constexpr int kPacket = std::is_same_v<Scalar, double> ? Eigen::internal::packet_traits<double>::size : 1;
-  constexpr int kSlots = (22 + kPacket - 1) / kPacket * kPacket;
-  Scalar ang_y[kSlots], ang_x[kSlots], angle[kSlots];
-  for (int i = 0; i < kSlots; ++i) {
-    ang_y[i] = Scalar(0);
-    ang_x[i] = Scalar(1);
-  }
-  bool wrist_free[4] = {false, false, false, false};
-  bool elbow_free[2] = {false, false};
-  Scalar wrist_measure[4] = {0, 0, 0, 0};
-  const Scalar sqrt_dv = sqrt(dv);
+  // Per shoulder: the elbow angle, the direction of the wrist centre in the arm plane (angle from z
+  // towards x), the shape (c2 + k·e^{iφ})/|·| of upper arm and forearm, and the rows of Rz(θ1)ᵀ·R the
+  // wrist needs (columns 0 and 2). An unreachable shoulder's values stay finite and are discarded.
+  const Pair u0 = us.max(Scalar(0)), v0 = vs.max(Scalar(0));
+  const Pair sphi = (u0 * v0).sqrt();  // |sin φ|
+  const Pair cphi = Scalar(0.5) * (u0 - v0);
+  const Pair inv_d = ds.max(kTiny).inverse();
+  Pair dir_c = z * inv_d, dir_s = xs * inv_d;
+  // θ2 = arg(direction) − arg(c2 + k·e^{iφ}), with c2 + k·cos φ = (c2 − k) + k·u free of cancellation;
+  // both elbows share |c2 + k·e^{iφ}|, whose square k²·u·v does not wait for sin φ.
+  const Pair A = (p.c2 - k) + k * u0, B = k * sphi;
+  const Pair inv_h = (A * A + k2 * (u0 * v0)).max(kTiny).sqrt().inverse();
+  Pair shape_c = A * inv_h, shape_s = B * inv_h;
+  const Pair M00 = e1_c * R.coeff(0, 0) + e1_s * R.coeff(1, 0), M02 = e1_c * R.coeff(0, 2) + e1_s * R.coeff(1, 2);
+  const Pair M10 = e1_c * R.coeff(1, 0) - e1_s * R.coeff(0, 0), M12 = e1_c * R.coeff(1, 2) - e1_s * R.coeff(0, 2);
+  const Scalar M20 = R.coeff(2, 0), M22 = R.coeff(2, 2);
+  bool elbow_free[2], near_singular_elbow[2];
   for (int s = 0; s < 2; ++s) {
-    if (!reach[s]) continue;
-    const Scalar x = xs[s], z = zs[s], d = ds[s];
-    const Scalar u0 = us[s] > Scalar(0) ? us[s] : Scalar(0);
-    const Scalar v0 = vs[s] > Scalar(0) ? vs[s] : Scalar(0);
-    const Scalar sphi_abs = sqrt(u0 * v0);
-    const Scalar cphi = Scalar(0.5) * (u0 - v0);
     // A wrist centre on the shoulder itself (folded elbow with c2 = k) leaves θ2 free: from the seed.
-    elbow_free[s] = d < Tol::kShoulderFree;
-    const Scalar inv_d = Scalar(1) / d;
-    const C direction = elbow_free[s] ? C::fromAngle(seed[1]) : C{z * inv_d, x * inv_d};  // angle from z towards x
-    // θ2 = arg(direction) − arg(c2 + k·e^{iφ}), with c2 + k·cos φ = (c2 − k) + k·u free of
-    // cancellation; both elbows share |c2 + k·e^{iφ}|.
-    const Scalar A = (p.c2 - k) + k * u0, B = k * sphi_abs;
-    const Scalar inv_h = Scalar(1) / sqrt(A * A + B * B);
-    // Rz(θ1)ᵀ·R, columns 0 and 2 (all the wrist needs): rows M0, M1, M2. R_ce = Ry(θ2 + θ3)ᵀ·M.
-    const C& a1 = e1[s];
-    ang_y[s] = a1.s;
-    ang_x[s] = a1.c;
-    const Scalar M00 = a1.c * R(0, 0) + a1.s * R(1, 0), M02 = a1.c * R(0, 2) + a1.s * R(1, 2);
-    const Scalar M10 = -a1.s * R(0, 0) + a1.c * R(1, 0), M12 = -a1.s * R(0, 2) + a1.c * R(1, 2);
-    const Scalar M20 = R(2, 0), M22 = R(2, 2);
+    elbow_free[s] = ds.coeff(s) < Tol::kShoulderFree;
     // Stretched or folded elbow (δφ = 2δv / max(sin φ, √δv) above the free-wrist threshold) with the
     // wrist's out-of-plane tilt r12 = M12 at the threshold: the elbow angle may be moved (below).
-    const bool near_singular_elbow =
-        Scalar(2) * dv > Tol::kWristFree * std::max(sphi_abs, sqrt_dv) && abs(M12) < Tol::kWristFree && !elbow_free[s];
-    for (int e = 0; e < 2; ++e) {
-      const int j = 2 * s + e;
-      C ephi{cphi, e == 0 ? sphi_abs : -sphi_abs};
-      C shape{A * inv_h, (e == 0 ? B : -B) * inv_h};  // (c2 + k·e^{iφ}) / |·|
-      if (near_singular_elbow) {
-        detail::absorbElbowRounding(p.c2, k, psi3, direction, M02, M22, Scalar(2) * dv / std::max(sphi_abs, sqrt_dv), u0, ephi,
-                                    shape);
-      }
-      const C e2 = elbow_free[s] ? direction : direction * shape.conjugate();
-      const C e23 = e2 * ephi * psi3.conjugate();  // θ2 + θ3 = θ2 + φ − ψ3
-      const Scalar Rce00 = e23.c * M00 - e23.s * M20;
-      const Scalar Rce02 = e23.c * M02 - e23.s * M22;
-      const Scalar Rce20 = e23.s * M00 + e23.c * M20;
-      const Scalar Rce22 = e23.s * M02 + e23.c * M22;
-      const Scalar Rce10 = M10, Rce12 = M12;
-      const Scalar sin5 = sqrt(Rce02 * Rce02 + Rce12 * Rce12);
-      wrist_free[j] = sin5 < Tol::kWristFree;
-      C e4;
-      if (wrist_free[j]) {
-        e4 = C::fromAngle(seed[3]);
-      } else {
-        const Scalar inv5 = Scalar(1) / sin5;
-        e4 = C{Rce02 * inv5, Rce12 * inv5};
-      }
-      // sin θ5 projected on θ4 (equals sin5 unless J4 is free); s5² + c5² = 1 to rounding.
-      const Scalar s5 = e4.c * Rce02 + e4.s * Rce12;
-      const Scalar c5 = Rce22;
-      // θ6 from the O(1) entries of Rz(θ6) = Ry(θ5)ᵀ·Rz(θ4)ᵀ·R_ce: exact as θ5 → 0.
-      const Scalar m00 = c5 * (e4.c * Rce00 + e4.s * Rce10) - s5 * Rce20;
-      const Scalar m10 = -e4.s * Rce00 + e4.c * Rce10;
-      const C e3 = ephi * psi3.conjugate();  // θ3 = φ − ψ3
-      Scalar* y = ang_y + 2 + 5 * j;
-      Scalar* xx = ang_x + 2 + 5 * j;
-      y[0] = e2.s, xx[0] = e2.c;
-      y[1] = e3.s, xx[1] = e3.c;
-      y[2] = e4.s, xx[2] = e4.c;
-      y[3] = s5, xx[3] = c5;
-      y[4] = m10, xx[4] = m00;
-      wrist_measure[j] = abs(s5);
+    near_singular_elbow[s] = reach[s] && !elbow_free[s] &&
+                             Scalar(2) * dv > Tol::kWristFree * sphi.coeff(s) && Scalar(4) * dv > Tol::kWristFree * Tol::kWristFree &&
+                             abs(M12.coeff(s)) < Tol::kWristFree;  // 2δv > kWristFree·√δv without the root
+  }
+  if (elbow_free[0] || elbow_free[1]) {  // rare
+    const C seeded = C::fromAngle(seed(1));
+    for (int s = 0; s < 2; ++s) {
+      if (!elbow_free[s]) continue;
+      dir_c.coeffRef(s) = seeded.c, dir_s.coeffRef(s) = seeded.s;
+      shape_c.coeffRef(s) = Scalar(1), shape_s.coeffRef(s) = Scalar(0);
     }
   }
+  Lanes ephi_c = both(cphi), ephi_s = bothSigned(sphi);
+  Lanes sh_c = both(shape_c), sh_s = bothSigned(shape_s);
+  if (near_singular_elbow[0] || near_singular_elbow[1]) {  // rare: per lane, in scalars
+    for (int l = 0; l < 4; ++l) {
+      const int s = l % 2;
+      if (!near_singular_elbow[s]) continue;
+      C ephi{ephi_c.coeff(l), ephi_s.coeff(l)}, shape{sh_c.coeff(l), sh_s.coeff(l)};
+      detail::absorbElbowRounding(p.c2, k, psi3, C{dir_c.coeff(s), dir_s.coeff(s)}, M02.coeff(s), M22,
+                                  Scalar(2) * dv / std::max(sphi.coeff(s), sqrt(dv)), u0.coeff(s), ephi, shape);
+      ephi_c.coeffRef(l) = ephi.c, ephi_s.coeffRef(l) = ephi.s, sh_c.coeffRef(l) = shape.c, sh_s.coeffRef(l) = shape.s;
+    }
+  }
+  // e2 = direction·conj(shape) (θ2), e3 = e^{iφ}·conj(ψ3) (θ3 = φ − ψ3), e23 = e2·e3, and
+  // R_ce = Ry(θ2 + θ3)ᵀ·M in the entries the wrist reads.
+  const Lanes d_c = both(dir_c), d_s = both(dir_s);
+  const Lanes e2_c = d_c * sh_c + d_s * sh_s, e2_s = d_s * sh_c - d_c * sh_s;
+  const Lanes e3_c = ephi_c * psi3.c + ephi_s * psi3.s, e3_s = ephi_s * psi3.c - ephi_c * psi3.s;
+  const Lanes e23_c = e2_c * e3_c - e2_s * e3_s, e23_s = e2_s * e3_c + e2_c * e3_s;
+  const Lanes m00 = both(M00), m02 = both(M02);
+  const Lanes Rce00 = e23_c * m00 - e23_s * M20;
+  const Lanes Rce02 = e23_c * m02 - e23_s * M22;
+  const Lanes Rce20 = e23_s * m00 + e23_c * M20;
+  const Lanes Rce22 = e23_s * m02 + e23_c * M22;
+  const Lanes Rce10 = both(M10), Rce12 = both(M12);
+  const Lanes sin5 = (Rce02 * Rce02 + Rce12 * Rce12).sqrt();
+  // e4 = (r02, r12)/sin θ5; where the wrist is exactly singular J4 is free: from the seed.
+  const Lanes inv5 = sin5.max(kTiny).inverse();
+  Lanes e4_c = Rce02 * inv5, e4_s = Rce12 * inv5;
+  bool wrist_free[4];
+  for (int l = 0; l < 4; ++l) wrist_free[l] = sin5.coeff(l) < Tol::kWristFree;
+  if (wrist_free[0] || wrist_free[1] || wrist_free[2] || wrist_free[3]) {  // rare
+    const C seeded = C::fromAngle(seed(3));
+    for (int l = 0; l < 4; ++l) {
+      if (wrist_free[l]) e4_c.coeffRef(l) = seeded.c, e4_s.coeffRef(l) = seeded.s;
+    }
+  }
+  // sin θ5 projected on θ4 (equals sin5 unless J4 is free); s5² + c5² = 1 to rounding.
+  const Lanes s5 = e4_c * Rce02 + e4_s * Rce12;
+  const Lanes& c5 = Rce22;
+  // θ6 from the O(1) entries of Rz(θ6) = Ry(θ5)ᵀ·Rz(θ4)ᵀ·R_ce: exact as θ5 → 0.
+  const Lanes r6_c = c5 * (e4_c * Rce00 + e4_s * Rce10) - s5 * Rce20;
+  const Lanes r6_s = e4_c * Rce10 - e4_s * Rce00;
+
+  // One batched atan2 over the 22 output angles, joint-major so that each SIMD packet is one store:
+  // θ2…θ6 of lane l in slot 4(m − 1) + l, θ1 of shoulder s in slot 20 + s; padded to whole packets.
+  constexpr int kPacket = std::is_same_v<Scalar, double> ? Eigen::internal::packet_traits<double>::size : 1;
+  constexpr int kSlots = (22 + kPacket - 1) / kPacket * kPacket;
+  alignas(32) Scalar ang_y[kSlots], ang_x[kSlots], angle[kSlots];
+  using LaneMap = Eigen::Map<Lanes>;
+  using PairMap = Eigen::Map<Pair>;
+  LaneMap(ang_y + 0) = e2_s, LaneMap(ang_x + 0) = e2_c;
+  LaneMap(ang_y + 4) = e3_s, LaneMap(ang_x + 4) = e3_c;
+  LaneMap(ang_y + 8) = e4_s, LaneMap(ang_x + 8) = e4_c;
+  LaneMap(ang_y + 12) = s5, LaneMap(ang_x + 12) = c5;
+  LaneMap(ang_y + 16) = r6_s, LaneMap(ang_x + 16) = r6_c;
+  PairMap(ang_y + 20) = e1_s, PairMap(ang_x + 20) = e1_c;
+  for (int i = 22; i < kSlots; ++i) ang_y[i] = Scalar(0), ang_x[i] = Scalar(1);
   core::fastAtan2Batch(ang_y, ang_x, angle);
+  // Free joints as seeded, reduced exactly to [−π, π] (the seed may be any finite angle).
+  constexpr Scalar kTwoPi = Scalar(2 * std::numbers::pi);
+  for (int s = 0; s < 2; ++s) {
+    if (elbow_free[s]) angle[s] = angle[2 + s] = std::remainder(seed(1), kTwoPi);
+  }
+  for (int l = 0; l < 4; ++l) {
+    if (wrist_free[l]) angle[8 + l] = std::remainder(seed(3), kTwoPi);
+  }
 
-  // Controller angles sign·(θ + offset) of all 8 branches, wrapped together.
+  // Controller angles sign·(θ + offset) of the lanes, rows 0…5 (|θ + offset| ≤ 3π: one step down, two
+  // up), and of their wrist flips (θ4 + π, −θ5, θ6 − π; J1…J3 are shared): row 6 −θ5 as the others,
+  // rows 7 and 8 J4 ± π and J6 ∓ π from the wrapped rows 3 and 5 (within ±2π: one step each way).
   constexpr Scalar kPi = Scalar(std::numbers::pi);
-  Scalar qs[48];  // branch i, joint m at 6i + m
-  for (int j = 0; j < 4; ++j) {
-    const int s = j / 2;
-    const Scalar* a = angle + 2 + 5 * j;
-    // Free joints exactly as seeded.
-    const Scalar t[6] = {angle[s], elbow_free[s] ? seed[1] : a[0], a[1], wrist_free[j] ? seed[3] : a[2], a[3], a[4]};
-    const Scalar flipped[6] = {t[0], t[1], t[2], t[3] + kPi, -t[4], t[5] - kPi};
-    for (int m = 0; m < 6; ++m) {
-      qs[6 * j + m] = (t[m] + p.offsets[m]) * p.signs[m];
-      qs[6 * (j + 4) + m] = (flipped[m] + p.offsets[m]) * p.signs[m];
-    }
-  }
-  detail::wrapAngles(qs);
+  alignas(32) Scalar qs[36];
+  LaneMap(qs + 0) = (both(PairMap(angle + 20)) + p.offsets[0]) * p.signs[0];
+  for (int m = 1; m < 6; ++m) LaneMap(qs + 4 * m) = (LaneMap(angle + 4 * (m - 1)) + p.offsets[m]) * p.signs[m];
+  LaneMap(qs + 24) = (p.offsets[4] - LaneMap(angle + 12)) * p.signs[4];
+  detail::wrapAngles<1, 2, 28>(qs);
+  LaneMap(qs + 28) = LaneMap(qs + 12) + p.signs[3] * kPi;
+  LaneMap(qs + 32) = LaneMap(qs + 20) - p.signs[5] * kPi;
+  detail::wrapAngles<1, 1, 8>(qs + 28);
 
+  // Branch j = 2s + e (bit 1 the shoulder, bit 0 the elbow; + 4 the wrist flip) is lane 2e + s.
   OpwSolutions<Scalar>& sol = out;
-  for (int i = 0; i < 8; ++i) {
-    const int j = i % 4, s = j / 2;
-    sol.valid[i] = reach[s];
+  const auto branch = [&]<int J>(std::integral_constant<int, J>) {
+    constexpr int s = J / 2, l = 2 * (J % 2) + s;
+    sol.valid[J] = sol.valid[J + 4] = reach[s];
+    JointVector<Scalar>& q = sol.q[J];
+    JointVector<Scalar>& q_flip = sol.q[J + 4];
     if (!reach[s]) {
-      sol.q[i].setZero();
-      sol.singularity[i] = OpwSingularity<Scalar>{};
-      continue;
+      q.setZero();
+      q_flip.setZero();
+      sol.singularity[J] = sol.singularity[J + 4] = OpwSingularity<Scalar>{};
+      return;
     }
-    sol.q[i] = Eigen::Map<const JointVector<Scalar>>(qs + 6 * i);
-    const Scalar u = us[s] > Scalar(0) ? us[s] : Scalar(0);
-    const Scalar v = vs[s] > Scalar(0) ? vs[s] : Scalar(0);
-    sol.singularity[i].wrist = wrist_measure[j];
-    sol.singularity[i].shoulder = rho;
-    sol.singularity[i].elbow = u < v ? u : v;
-  }
+    q.coeffRef(0) = q_flip.coeffRef(0) = qs[l];
+    q.coeffRef(1) = q_flip.coeffRef(1) = qs[4 + l];
+    q.coeffRef(2) = q_flip.coeffRef(2) = qs[8 + l];
+    q.coeffRef(3) = qs[12 + l], q_flip.coeffRef(3) = qs[28 + l];
+    q.coeffRef(4) = qs[16 + l], q_flip.coeffRef(4) = qs[24 + l];
+    q.coeffRef(5) = qs[20 + l], q_flip.coeffRef(5) = qs[32 + l];
+    const OpwSingularity<Scalar> measures{abs(s5.coeff(l)), rho, u0.coeff(s) < v0.coeff(s) ? u0.coeff(s) : v0.coeff(s)};
+    sol.singularity[J] = sol.singularity[J + 4] = measures;
+  };
+  branch(std::integral_constant<int, 0>{});
+  branch(std::integral_constant<int, 1>{});
+  branch(std::integral_constant<int, 2>{});
+  branch(std::integral_constant<int, 3>{});
   return Status::kOk;
 }
 
