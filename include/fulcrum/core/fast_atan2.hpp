@@ -119,7 +119,7 @@ inline Packet atan2Packet(const Packet& y, const Packet& x) noexcept {
 /// The scheme of `fastAtan2` in Eigen's SIMD packets: the reduced argument is formed directly as
 /// −x/|y|, (|y| − |x|)/(|y| + |x|) or |y|/|x| (one division instead of two), and the range, the
 /// quadrant and the sign are mask selects, so no branch depends on the data; 2 (SSE2) or 4 (AVX)
-/// angles per instruction: 24 angles ~2.5× faster than 24 scalar `fastAtan2` calls with SSE2, ~5×
+/// angles per instruction: 24 angles ~3.5× faster than 24 scalar `fastAtan2` calls with SSE2 (106 vs 378 ns), ~5×
 /// with AVX2 (docs/benchmarks.md). For double; other scalar types call `std::atan2` per element.
 /// @param y ordinates, N; finite with |y| ≤ 1e300 (precondition: beyond it the result is not atan2's)
 /// @param x abscissae, N; finite with |x| ≤ 1e300
