@@ -122,6 +122,19 @@ void BM_Atan2Batch24(benchmark::State& state) {
 }
 BENCHMARK(BM_Atan2Batch24);
 
+// The same for pairs known never to be (0, 0), as in the inverse (Atan2Domain::kNeverBothZero).
+void BM_Atan2Batch24NeverBothZero(benchmark::State& state) {
+  const Atan2Inputs& in = atan2Inputs();
+  double out[24];
+  int i = 0;
+  for (auto _ : state) {
+    fulcrum::core::fastAtan2Batch<fulcrum::core::Atan2Domain::kNeverBothZero>(in.y[i], in.x[i], out);
+    benchmark::DoNotOptimize(out);
+    i = (i + 1) % kPoses;
+  }
+}
+BENCHMARK(BM_Atan2Batch24NeverBothZero);
+
 void BM_Atan2Scalar24(benchmark::State& state) {
   const Atan2Inputs& in = atan2Inputs();
   double out[24];

@@ -1,5 +1,6 @@
 // fastAtan2 against std::atan2: within 2 ulp everywhere sampled, exact at the axes and special cases.
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -97,6 +98,35 @@ TEST(FastAtan2, BatchEqualsStdAtan2AtAxesAndSignedZeros) {
   float yf[2] = {1.0f, -2.0f}, xf[2] = {1.0f, 0.5f}, af[2];
   fastAtan2Batch(yf, xf, af);
   EXPECT_EQ(af[1], std::atan2(-2.0f, 0.5f)) << "float forwards to std::atan2";
+}
+
+TEST(FastAtan2, BatchForPairsNeverBothZeroGivesTheSameBits) {
+  // Atan2Domain::kNeverBothZero drops the (±0, ±0) fix-ups; on every other pair the results must be
+  // the same bits as kAny's: random magnitudes, unit vectors, and each axis with either signed zero.
+  std::mt19937_64 rng(test::kSeed + 22);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), e(-12.0, 12.0);
+  const double axis[] = {0.0, -0.0, 1.0, -1.0, 1e-300, -1e-300, 1e300, -1e300, 0.66, -2.41421356237309504880};
+  constexpr int kN = 24;
+  double y[kN], x[kN], a[kN], b[kN];
+  std::size_t differing = 0, compared = 0;
+  for (std::size_t i = 0; i < test::randomCount(200000) / kN; ++i) {
+    for (int k = 0; k < kN; ++k) {
+      const int kind = static_cast<int>(rng() % 4);
+      const double t = 4.0 * u(rng);
+      y[k] = kind == 0 ? u(rng) * std::pow(10.0, e(rng)) : kind == 1 ? std::sin(t) : kind == 2 ? axis[rng() % 10] : 0.0;
+      x[k] = kind == 0 ? u(rng) * std::pow(10.0, e(rng)) : kind == 1 ? std::cos(t) : kind == 2 ? 0.0 : axis[rng() % 10];
+      if (y[k] == 0.0 && x[k] == 0.0) x[k] = 1.0;
+    }
+    fastAtan2Batch(y, x, a);
+    fastAtan2Batch<Atan2Domain::kNeverBothZero>(y, x, b);
+    for (int k = 0; k < kN; ++k, ++compared) differing += std::memcmp(&a[k], &b[k], sizeof(double)) != 0;
+  }
+  EXPECT_EQ(differing, 0u) << "of " << compared;
+  // The precondition's edge, as documented: a (0, 0) pair gives NaN there (kAny gives atan2's ±0, ±π).
+  double y2[2] = {0.0, 1.0}, x2[2] = {0.0, 0.0}, c2[2];
+  fastAtan2Batch<Atan2Domain::kNeverBothZero>(y2, x2, c2);
+  EXPECT_TRUE(std::isnan(c2[0]));
+  EXPECT_EQ(c2[1], std::atan2(1.0, 0.0));
 }
 
 TEST(FastAtan2, DoesNotAllocate) {

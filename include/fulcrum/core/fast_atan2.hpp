@@ -68,14 +68,20 @@ template <class Scalar>
   }
 }
 
+/// What `fastAtan2Batch` may assume of its inputs.
+enum class Atan2Domain {
+  kAny,            ///< every finite pair, (±0, ±0) included (atan2's signed-zero conventions)
+  kNeverBothZero,  ///< no pair is (±0, ±0), e.g. (sin, cos) of an angle: two mask steps fewer per packet
+};
+
 namespace detail {
 
 /// `fastAtan2Batch` on one SIMD packet of Eigen's (2 doubles with SSE2, 4 with AVX; plain double
 /// when Eigen does not vectorise). Every choice is a mask select: no branch depends on the data.
-template <class Packet>
+template <Atan2Domain kInputs, class Packet>
 inline Packet atan2Packet(const Packet& y, const Packet& x) noexcept {
   namespace ei = Eigen::internal;
-  const Packet zero = ei::pset1<Packet>(0.0), one = ei::pset1<Packet>(1.0), sign = ei::pset1<Packet>(-0.0);
+  const Packet zero = ei::pset1<Packet>(0.0), sign = ei::pset1<Packet>(-0.0);
   const Packet ax = ei::pabs(x), ay = ei::pabs(y);
   // |y/x| > tan 3π/8: π/2 − atan(x/|y|) (the sign of x in t, so x = ±0 give π/2 exactly);
   // 0.66 < |y/x|: π/4 + atan((|y| − |x|)/(|y| + |x|)); else atan|y/x|. `big` and `mid` are disjoint,
@@ -83,30 +89,33 @@ inline Packet atan2Packet(const Packet& y, const Packet& x) noexcept {
   const Packet big = ei::pcmp_lt(ei::pmul(ei::pset1<Packet>(kTan3PiOver8), ax), ay);
   const Packet mid = ei::pandnot(ei::pcmp_lt(ei::pmul(ei::pset1<Packet>(0.66), ax), ay), big);
   const Packet num = ei::pselect(big, ei::pxor(x, sign), ei::psub(ay, ei::pand(mid, ax)));
-  const Packet den0 = ei::pselect(big, ay, ei::padd(ax, ei::pand(mid, ay)));
-  const Packet den = ei::padd(den0, ei::pand(ei::pcmp_eq(den0, zero), one));  // x = y = 0: t = 0
+  Packet den = ei::pselect(big, ay, ei::padd(ax, ei::pand(mid, ay)));
+  if constexpr (kInputs == Atan2Domain::kAny) {
+    den = ei::padd(den, ei::pand(ei::pcmp_eq(den, zero), ei::pset1<Packet>(1.0)));  // x = y = 0: t = 0
+  }
   const Packet t = ei::pdiv(num, den);
   const Packet z = ei::pmul(t, t);
-  const Packet p = ei::padd(
-      ei::pmul(ei::padd(ei::pmul(ei::padd(ei::pmul(ei::padd(ei::pmul(ei::pset1<Packet>(kAtanP[0]), z), ei::pset1<Packet>(kAtanP[1])), z),
-                                        ei::pset1<Packet>(kAtanP[2])),
-                               z),
-                      ei::pset1<Packet>(kAtanP[3])),
-               z),
-      ei::pset1<Packet>(kAtanP[4]));
-  const Packet q = ei::padd(
-      ei::pmul(
-          ei::padd(ei::pmul(ei::padd(ei::pmul(ei::padd(ei::pmul(ei::padd(z, ei::pset1<Packet>(kAtanQ[0])), z), ei::pset1<Packet>(kAtanQ[1])), z),
-                                     ei::pset1<Packet>(kAtanQ[2])),
-                            z),
-                   ei::pset1<Packet>(kAtanQ[3])),
-          z),
-      ei::pset1<Packet>(kAtanQ[4]));
+  // P(z) and Q(z) by Horner's rule (Q's leading coefficient is 1).
+  Packet p = ei::padd(ei::pmul(ei::pset1<Packet>(kAtanP[0]), z), ei::pset1<Packet>(kAtanP[1]));
+  p = ei::padd(ei::pmul(p, z), ei::pset1<Packet>(kAtanP[2]));
+  p = ei::padd(ei::pmul(p, z), ei::pset1<Packet>(kAtanP[3]));
+  p = ei::padd(ei::pmul(p, z), ei::pset1<Packet>(kAtanP[4]));
+  Packet q = ei::padd(z, ei::pset1<Packet>(kAtanQ[0]));
+  q = ei::padd(ei::pmul(q, z), ei::pset1<Packet>(kAtanQ[1]));
+  q = ei::padd(ei::pmul(q, z), ei::pset1<Packet>(kAtanQ[2]));
+  q = ei::padd(ei::pmul(q, z), ei::pset1<Packet>(kAtanQ[3]));
+  q = ei::padd(ei::pmul(q, z), ei::pset1<Packet>(kAtanQ[4]));
   const Packet base = ei::por(ei::pand(big, ei::pset1<Packet>(kPiOver2)), ei::pand(mid, ei::pset1<Packet>(kPiOver4)));
   const Packet tail = ei::por(ei::pand(big, ei::pset1<Packet>(kPiOver2Tail)), ei::pand(mid, ei::pset1<Packet>(0.5 * kPiOver2Tail)));
   const Packet a = ei::padd(base, ei::padd(ei::padd(ei::pmul(t, ei::pdiv(ei::pmul(z, p), q)), tail), t));
-  // Elsewhere x < 0 (and x = −0, as atan2 has it: the sign bit) reflects: π − a.
-  const Packet x_negative = ei::pandnot(ei::pcmp_lt(ei::por(one, ei::pand(x, sign)), zero), big);
+  // Elsewhere x < 0 reflects: π − a. With (±0, ±0) allowed, x = −0 counts as negative (its sign bit,
+  // as atan2 has it); otherwise a zero x is always in `big`, which a plain comparison leaves out.
+  Packet x_negative;
+  if constexpr (kInputs == Atan2Domain::kAny) {
+    x_negative = ei::pandnot(ei::pcmp_lt(ei::por(ei::pset1<Packet>(1.0), ei::pand(x, sign)), zero), big);
+  } else {
+    x_negative = ei::pandnot(ei::pcmp_lt(x, zero), big);
+  }
   const Packet b = ei::pselect(x_negative, ei::padd(ei::psub(ei::pset1<Packet>(std::numbers::pi), a), ei::pset1<Packet>(kPiTail)), a);
   return ei::por(b, ei::pand(y, sign));  // b ≥ 0: the sign of y
 }
@@ -121,10 +130,12 @@ inline Packet atan2Packet(const Packet& y, const Packet& x) noexcept {
 /// quadrant and the sign are mask selects, so no branch depends on the data; 2 (SSE2) or 4 (AVX)
 /// angles per instruction: 24 angles ~3.5× faster than 24 scalar `fastAtan2` calls with SSE2 (106 vs 378 ns), ~5×
 /// with AVX2 (docs/benchmarks.md). For double; other scalar types call `std::atan2` per element.
+/// @tparam kInputs `Atan2Domain::kNeverBothZero` when no pair is (±0, ±0) — the results are the same
+///         bits, a (±0, ±0) pair then gives NaN; `kAny` (default) handles it as atan2 does
 /// @param y ordinates, N; finite with |y| ≤ 1e300 (precondition: beyond it the result is not atan2's)
 /// @param x abscissae, N; finite with |x| ≤ 1e300
 /// @param[out] angle the angles [rad], N
-template <class Scalar, int N>
+template <Atan2Domain kInputs = Atan2Domain::kAny, class Scalar, int N>
 inline void fastAtan2Batch(const Scalar (&y)[N], const Scalar (&x)[N], Scalar (&angle)[N]) noexcept {
   if constexpr (!std::is_same_v<Scalar, double>) {
     for (int i = 0; i < N; ++i) angle[i] = std::atan2(y[i], x[i]);
@@ -133,11 +144,11 @@ inline void fastAtan2Batch(const Scalar (&y)[N], const Scalar (&x)[N], Scalar (&
     constexpr int kSize = Eigen::internal::packet_traits<double>::size;
     int i = 0;
     for (; i + kSize <= N; i += kSize) {
-      const Packet a =
-          detail::atan2Packet(Eigen::internal::ploadu<Packet>(y + i), Eigen::internal::ploadu<Packet>(x + i));
+      const Packet a = detail::atan2Packet<kInputs>(Eigen::internal::ploadu<Packet>(y + i),
+                                                    Eigen::internal::ploadu<Packet>(x + i));
       Eigen::internal::pstoreu(angle + i, a);
     }
-    for (; i < N; ++i) angle[i] = detail::atan2Packet(y[i], x[i]);
+    for (; i < N; ++i) angle[i] = detail::atan2Packet<kInputs>(y[i], x[i]);
   }
 }
 

@@ -215,8 +215,6 @@ struct UnitAngle {
   static UnitAngle fromAngle(Scalar a) noexcept { return {std::cos(a), std::sin(a)}; }
   [[nodiscard]] UnitAngle operator*(const UnitAngle& o) const noexcept { return {c * o.c - s * o.s, s * o.c + c * o.s}; }
   [[nodiscard]] UnitAngle conjugate() const noexcept { return {c, -s}; }
-  [[nodiscard]] UnitAngle negated() const noexcept { return {-c, -s}; }
-  [[nodiscard]] Scalar angle() const noexcept { return core::fastAtan2(s, c); }
 };
 
 /// The rounding of a stretched or folded elbow moved into the elbow angle: the wrist centre fixes φ
@@ -255,17 +253,19 @@ inline Matrix3<Scalar> rotation0c(Scalar s1, Scalar c1, Scalar s23, Scalar c23) 
   return R;
 }
 
+/// Model angle θ_i = sign_i·q_i − offset_i of joint i (0…5) from the controller angles q.
+template <class Scalar>
+inline Scalar modelAngle(const OpwParams<Scalar>& p, const JointVector<Scalar>& q, int i) noexcept {
+  return p.signs[i] * q.coeff(i) - p.offsets[i];
+}
+
 /// Model angles θ from controller angles q.
 template <class Scalar>
 inline std::array<Scalar, 6> modelAngles(const OpwParams<Scalar>& p, const JointVector<Scalar>& q) noexcept {
   std::array<Scalar, 6> t;
-  for (int i = 0; i < 6; ++i) t[i] = p.signs[i] * q(i) - p.offsets[i];
+  for (int i = 0; i < 6; ++i) t[i] = modelAngle(p, q, i);
   return t;
 }
-
-}  // namespace detail
-
-namespace detail {
 
 /// Intermediate quantities of the forward kinematics, shared by `forward` and `jacobian`.
 template <class Scalar>
@@ -389,7 +389,7 @@ template <class Scalar>
   const Matrix3<Scalar> R = T_base_flange.linear();
   if (!core::isRotation(R)) return Status::kNotNormalized;
   // Model angles of the seed, needed only where a joint is free (rare): formed on demand.
-  const auto seed = [&p, &q_seed](int i) { return p.signs[i] * q_seed.coeff(i) - p.offsets[i]; };
+  const auto seed = [&p, &q_seed](int i) { return detail::modelAngle(p, q_seed, i); };
   using C = detail::UnitAngle<Scalar>;
 
   const Vector3<Scalar> Cw = T_base_flange.translation() - p.c4 * Vector3<Scalar>(R.coeff(0, 2), R.coeff(1, 2), R.coeff(2, 2));  // wrist centre
@@ -506,12 +506,11 @@ template <class Scalar>
   // e4 = (r02, r12)/sin θ5; where the wrist is exactly singular J4 is free: from the seed.
   const Lanes inv5 = sin5.max(kTiny).inverse();
   Lanes e4_c = Rce02 * inv5, e4_s = Rce12 * inv5;
-  bool wrist_free[4];
-  for (int l = 0; l < 4; ++l) wrist_free[l] = sin5.coeff(l) < Tol::kWristFree;
-  if (wrist_free[0] || wrist_free[1] || wrist_free[2] || wrist_free[3]) {  // rare
+  const bool any_wrist_free = (sin5 < Tol::kWristFree).any();
+  if (any_wrist_free) {  // rare
     const C seeded = C::fromAngle(seed(3));
     for (int l = 0; l < 4; ++l) {
-      if (wrist_free[l]) e4_c.coeffRef(l) = seeded.c, e4_s.coeffRef(l) = seeded.s;
+      if (sin5.coeff(l) < Tol::kWristFree) e4_c.coeffRef(l) = seeded.c, e4_s.coeffRef(l) = seeded.s;
     }
   }
   // sin θ5 projected on θ4 (equals sin5 unless J4 is free); s5² + c5² = 1 to rounding.
@@ -535,14 +534,20 @@ template <class Scalar>
   LaneMap(ang_y + 16) = r6_s, LaneMap(ang_x + 16) = r6_c;
   PairMap(ang_y + 20) = e1_s, PairMap(ang_x + 20) = e1_c;
   for (int i = 22; i < kSlots; ++i) ang_y[i] = Scalar(0), ang_x[i] = Scalar(1);
-  core::fastAtan2Batch(ang_y, ang_x, angle);
+  // No pair of a reachable lane is (0, 0): e1, e2 (a unit direction times a unit shape, or the seed's
+  // where they are free), e3 and e4 (a unit vector or the seed's) are unit complex numbers, (s5, c5)
+  // and r6 are a column and a row of rotations to rounding. A lane of an unreachable shoulder may be
+  // anything; it is discarded.
+  core::fastAtan2Batch<core::Atan2Domain::kNeverBothZero>(ang_y, ang_x, angle);
   // Free joints as seeded, reduced exactly to [−π, π] (the seed may be any finite angle).
   constexpr Scalar kTwoPi = Scalar(2 * std::numbers::pi);
   for (int s = 0; s < 2; ++s) {
     if (elbow_free[s]) angle[s] = angle[2 + s] = std::remainder(seed(1), kTwoPi);
   }
-  for (int l = 0; l < 4; ++l) {
-    if (wrist_free[l]) angle[8 + l] = std::remainder(seed(3), kTwoPi);
+  if (any_wrist_free) {
+    for (int l = 0; l < 4; ++l) {
+      if (sin5.coeff(l) < Tol::kWristFree) angle[8 + l] = std::remainder(seed(3), kTwoPi);
+    }
   }
 
   // Controller angles sign·(θ + offset) of the lanes, rows 0…5 (|θ + offset| ≤ 3π: one step down, two
