@@ -263,19 +263,27 @@ int main(int argc, char** argv) {
     }
   }
   {
+    // The previous defaults: trusting the prior's surface until a report contradicts it, the rendered
+    // law rising over 50 cycles, the one-cycle passivity damper.
     TeleopOptions g = u;
-    g.surface_offset = 1.5e-3;
-    g.contact.confirm_contact = true;
-    out << "\nWith `confirm_contact` (the surface guard), surface 1.5 mm deeper:\n\n";
+    g.contact.confirm_contact = false;
+    g.contact.rise_cycles = 50.0;
+    g.passivity.payback_time = 0.0;
+    out << "\nThe previous defaults for comparison — trusting the prior (`confirm_contact` off), "
+           "`rise_cycles` 50, the one-cycle passivity damper (`payback_time` 0):\n\n";
     header21(out);
-    for (double rtt : {0.15, 0.4}) {
-      g.network.round_trip = rtt;
-      row21(out, "surface 1.5 mm deeper, guard", FeedbackMethod::kCompensated, rtt, run(g, seeds));
-    }
-    g.surface_offset = 0.0;
-    for (double rtt : {0.15, 0.4}) {
-      g.network.round_trip = rtt;
-      row21(out, "Kelvin–Voigt, guard", FeedbackMethod::kCompensated, rtt, run(g, seeds));
+    const struct {
+      const char* name;
+      double offset;
+    } surfaces[] = {{"Kelvin–Voigt, trusting the prior", 0.0},
+                    {"surface 1.5 mm deeper, trusting the prior", 1.5e-3},
+                    {"surface 1.5 mm shallower, trusting the prior", -1.5e-3}};
+    for (const auto& sf : surfaces) {
+      g.surface_offset = sf.offset;
+      for (double rtt : {0.15, 0.4}) {
+        g.network.round_trip = rtt;
+        row21(out, sf.name, FeedbackMethod::kCompensated, rtt, run(g, seeds));
+      }
     }
   }
   char kbuf[160];

@@ -111,7 +111,7 @@ TEST(AdaptiveContactModel, IdentifiesStiffnessDampingAndTheSurface) {
   EXPECT_GT(m.relocations(), 0);  // the first reports contradicted the prior's surface
   EXPECT_EQ(m.changes(), 0);      // no tear
   // Prediction at 4 mm of penetration, at rest, once the rendered law has caught up (a shallower
-  // surface rises in over ~50 cycles).
+  // surface rises in over ~`rise_cycles`, 20).
   AdaptiveContactModel::Force f;
   for (int i = 0; i < 500; ++i) ASSERT_EQ(m.predict({1.2e-3 + 4e-3, 0.0}, f), Status::kOk);
   EXPECT_NEAR(f(0), 4.0, 0.15);
@@ -154,7 +154,7 @@ TEST(AdaptiveContactModel, LearnsTheExponentOfStiffeningTissue) {
   EXPECT_LE(std::sqrt(se / sf), 0.1);
 }
 
-// Options for a prior whose surface is taken as it is (no guard: the default, spelt out).
+// Options for a prior whose surface is taken as it is (no guard; `confirm_contact` is on by default).
 ContactAdaptationOptions trustingThePrior() {
   ContactAdaptationOptions o;
   o.confirm_contact = false;
@@ -163,8 +163,8 @@ ContactAdaptationOptions trustingThePrior() {
 
 TEST(AdaptiveContactModel, UntilContactIsConfirmedTheSurfaceIsGuarded) {
   ContactParams prior;  // surface at 0, ±2 mm
-  ContactAdaptationOptions o;
-  o.confirm_contact = true;
+  const ContactAdaptationOptions o;
+  ASSERT_TRUE(o.confirm_contact) << "the guard is the default";
   AdaptiveContactModel m(prior, o);
   EXPECT_FALSE(m.confirmed());
   AdaptiveContactModel::Force f;
@@ -194,7 +194,7 @@ TEST(AdaptiveContactModel, RelocatesTheSurfaceBothWays) {
   ASSERT_EQ(m.report({1.5e-3, 0.0}, 1.0, what), Status::kOk);
   EXPECT_EQ(what, ContactUpdate::kRelocated);
   EXPECT_NEAR(m.params().surface, 1.5e-3 - 1.0 / 1000, 1e-6);
-  // Shallower raises the force: the rendered law follows over ~50 cycles, not while withdrawing.
+  // Shallower raises the force: the rendered law follows over ~`rise_cycles` (20), not while withdrawing.
   EXPECT_NEAR(m.rendered().surface, 2e-3 - 1e-5, 1e-9);
   ASSERT_EQ(m.predict({2.5e-3, -0.01}, f), Status::kOk);  // withdrawing from contact: held
   EXPECT_NEAR(m.rendered().surface, 2e-3 - 1e-5, 1e-9);

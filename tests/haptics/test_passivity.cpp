@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <string>
 
 #include <Eigen/Core>
@@ -79,6 +80,59 @@ TEST(Passivity, TheControllerStabilisesADelayedSpring) {
   EXPECT_GE(emin, -1e-3);
   ::testing::Test::RecordProperty("peaks", std::to_string(raw) + " raw, " + std::to_string(damped) + " with the controller");
   ::testing::Test::RecordProperty("min_energy", std::to_string(emin));
+}
+
+// A debt held through free space is paid back at the next contact over `payback_time` (0.2 s by
+// default) instead of in its first cycles at full strength; within a contact every deficit is still
+// dissipated in its cycle; a bad horizon is refused by name.
+TEST(Passivity, AHeldDebtIsPaidBackOverTheHorizon) {
+  using V = PassivityController<1>::Vector;
+  constexpr double kDt = 1e-3, kV = 0.05;
+  PassivityOptions at_once_options;
+  at_once_options.payback_time = 0.0;
+  PassivityController<1> spread, at_once(at_once_options);
+  ASSERT_EQ(PassivityOptions{}.payback_time, 0.2);
+  V out, out_once;
+  // An active contact (3 N along the motion: more than the capped damper can take), then free space.
+  for (int i = 0; i < 100; ++i) {
+    ASSERT_NE(spread.filter(V(3.0), V(kV), out), Status::kNonFiniteInput);
+    ASSERT_NE(at_once.filter(V(3.0), V(kV), out_once), Status::kNonFiniteInput);
+    EXPECT_EQ(out(0), out_once(0)) << "within a contact the horizon changes nothing";
+  }
+  for (int i = 0; i < 50; ++i) ASSERT_EQ(spread.filter(V(0.0), V(-0.1), out), Status::kOk);
+  for (int i = 0; i < 50; ++i) ASSERT_EQ(at_once.filter(V(0.0), V(-0.1), out_once), Status::kOk);
+  const double debt = spread.energy();
+  ASSERT_LT(debt, 0.0);
+  EXPECT_EQ(spread.heldDebt(), debt);
+  EXPECT_EQ(at_once.energy(), debt);
+  // The next contact's loading: 1 N against the hand pressing in (5e-5 J absorbed per cycle).
+  ASSERT_EQ(spread.filter(V(-1.0), V(kV), out), Status::kOk);
+  ASSERT_NE(at_once.filter(V(-1.0), V(kV), out_once), Status::kNonFiniteInput);
+  // The held debt is paid by the damper over T; the new contact's absorbed energy is its own reserve.
+  EXPECT_NEAR(spread.damping(), -debt / (kV * kV * 0.2), 1e-9);
+  EXPECT_NEAR(spread.heldDebt(), debt * (1.0 - kDt / 0.2), 1e-15);
+  EXPECT_NEAR(spread.energy(), 1.0 * kV * kDt + debt * (1.0 - kDt / 0.2), 1e-15);
+  EXPECT_EQ(at_once.damping(), at_once_options.max_damping);  // at once: the capped damper, a step
+  EXPECT_LT(out_once(0), -3.0);                                // −1 − 50·0.05 = −3.5 N
+  EXPECT_GT(out(0), -1.3);                                     // −1 − 4.9·0.05: 0.25 N of damping
+  double before = spread.energy();
+  for (int i = 1; i < 1000; ++i) {  // 1 s = 5 T of loading: the held debt decays to e⁻⁵ of itself
+    ASSERT_EQ(spread.filter(V(-1.0), V(kV), out), Status::kOk);
+    EXPECT_GT(spread.energy(), before);
+    before = spread.energy();
+  }
+  EXPECT_NEAR(spread.heldDebt(), debt * std::pow(1.0 - kDt / 0.2, 1000), 1e-12);
+  EXPECT_GT(spread.energy(), 0.0);
+  FULCRUM_EXPECT_NO_ALLOCATION({  // holding and paying back allocate nothing
+    (void)spread.filter(V(3.0), V(kV), out);
+    (void)spread.filter(V(0.0), V(-kV), out);
+    (void)spread.filter(V(-1.0), V(kV), out);
+  });
+  for (double t : {-1e-3, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    PassivityOptions bad;
+    bad.payback_time = t;
+    EXPECT_NE(test::invalidInputMessage([&] { PassivityController<1>{bad}; }).find("payback_time"), std::string::npos) << t;
+  }
 }
 
 TEST(Passivity, BadInputAndNoAllocation) {

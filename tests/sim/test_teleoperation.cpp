@@ -118,39 +118,37 @@ TEST(TeleoperationTest, OtherScenariosStayStableWithTheCompensator) {
 // 5 seeds each. Every seed: RMSE against the undelayed display ≤ 0.3 N (150 ms) / 0.5 N (400 ms),
 // perceived stiffness within [0.8, 1.25] at 150 ms, a tear felt within 0.25 s at 150 ms, no growing
 // oscillation (high-frequency force ≤ 3.5× the undelayed run's; the re-locations of a wrong surface
-// make it rougher than the ≤ 2× of the palpation tests), and the mean RMSE below every baseline's. Free-air
-// force ≤ 0.05 N and energy into the hand ≤ 5 % of the undelayed loading work, except free air with
-// the surface 1.5 mm deeper than the prior, whose first approach renders the prior's force (0.65 N
-// outwards) before a report can contradict it (printed; docs/haptics.md).
+// make it rougher than the ≤ 2× of the palpation tests), and the mean RMSE below every baseline's;
+// free-air force ≤ 0.05 N (the surface 1.5 mm deeper than the prior included: `confirm_contact`)
+// and energy into the hand ≤ 5 % of the undelayed loading work.
 TEST(TeleoperationTest, Issue21ScenariosWithUntunedTissue) {
   struct Case {
     const char* name;
     TeleopOptions o;
-    bool free_air, energy;  // whether this case is held to the free-air and energy goals
   };
   std::vector<Case> cases;
   TeleopOptions base;
   base.network.jitter = 0.1;
   base.network.loss = 0.02;
-  cases.push_back({"kelvin-voigt", base, true, true});
+  cases.push_back({"kelvin-voigt", base});
   TeleopOptions o = base;
   o.tissue_law = TissueLaw::kExponential;
-  cases.push_back({"exponential", o, true, true});
+  cases.push_back({"exponential", o});
   o = base;
   o.tissue_law = TissueLaw::kHuntCrossley;
-  cases.push_back({"hunt-crossley", o, true, true});
+  cases.push_back({"hunt-crossley", o});
   o = base;
   o.surface_offset = 1.5e-3;
-  cases.push_back({"surface +1.5 mm", o, false, true});
+  cases.push_back({"surface +1.5 mm", o});
   o = base;
   o.surface_offset = -1.5e-3;
-  cases.push_back({"surface -1.5 mm", o, true, true});
+  cases.push_back({"surface -1.5 mm", o});
   o = base;
   o.scenario = TeleopScenario::kTear;
-  cases.push_back({"tear 0.5x", o, true, true});
+  cases.push_back({"tear 0.5x", o});
   o = base;
   o.scenario = TeleopScenario::kIncision;
-  cases.push_back({"incision", o, true, true});
+  cases.push_back({"incision", o});
   for (const Case& c : cases) {
     for (double rtt : {0.15, 0.4}) {
       double ours_rmse = 0.0;
@@ -177,12 +175,8 @@ TEST(TeleoperationTest, Issue21ScenariosWithUntunedTissue) {
           EXPECT_LE(m.tear_time, 0.25) << seed;
         }
         EXPECT_LE(m.hf_ratio, 3.5) << c.name << " " << rtt << " " << seed;
-        if (c.free_air) {
-          EXPECT_LE(m.free_air_force, 0.05) << c.name << " " << rtt << " " << seed;
-        }
-        if (c.energy) {
-          EXPECT_LE(m.energy_ratio, 0.05) << c.name << " " << rtt << " " << seed;
-        }
+        EXPECT_LE(m.free_air_force, 0.05) << c.name << " " << rtt << " " << seed;
+        EXPECT_LE(m.energy_ratio, 0.05) << c.name << " " << rtt << " " << seed;
       }
       for (FeedbackMethod b : {FeedbackMethod::kRaw, FeedbackMethod::kLowPass, FeedbackMethod::kWaveVariables,
                                FeedbackMethod::kPassivityOnly}) {

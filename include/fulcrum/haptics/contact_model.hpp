@@ -98,17 +98,18 @@ struct ContactAdaptationOptions {
   /// Until a report has shown contact the rendered surface is the prior's moved `surface_sd` deeper
   /// (the deepest plausible surface): the prior is a guess, and a force rendered from it where the
   /// tissue is not would push the hand (outwards) in free air. The first contact report re-locates
-  /// it. The price is a first contact up to `surface_sd` late, found a round trip after the slave
-  /// touched — a jolt — and 3× the force error on a prior that was right; off by default
-  /// (docs/haptics.md measures both sides).
-  bool confirm_contact = false;
+  /// it. On by default: no force in free air whatever the prior. The price, on a prior that was
+  /// right: the first contact is felt a round trip after the slave touched (the force then rises
+  /// over `rise_cycles`), about 3× the force error of trusting the prior. Off for a surface known
+  /// well (e.g. registered by the vision module). docs/haptics.md measures both sides.
+  bool confirm_contact = true;
   /// Changes of the estimate that *raise* the force at a fixed position (the surface found
   /// shallower, a stiffer law) reach the rendered law over about this many `predict` cycles (first
   /// order), and only while the command is not withdrawing from contact: raising the force under a
   /// withdrawing hand would return more energy than the hand put in, while a loading hand absorbs
   /// it. Changes that lower the force (a deeper surface, softer or torn tissue) act at once.
   /// 0: at once (still not while withdrawing).
-  double rise_cycles = 50.0;
+  double rise_cycles = 20.0;
   bool detect_changes = true;    ///< the CUSUM change detector (tear, rupture)
   double change_drift = 1.0;     ///< CUSUM drift κ, in weighted residuals (> 0)
   double change_threshold = 10;  ///< CUSUM threshold h, in weighted residuals (> 0)

@@ -26,6 +26,14 @@ struct PassivityOptions {
   /// next one (by damping its loading), not by a damper dragging the hand in free air. Off: the
   /// damper also acts in free space.
   bool hold_in_free_space = true;
+  /// A debt held through free space is paid back at the next contact by a damper over this horizon
+  /// [s]: α_held = −E_held/(|v|²·T), on top of the per-cycle damper for what the new contact itself
+  /// owes (the new contact keeps its own account, so the energy its loading absorbs stays its reserve).
+  /// 0: at once, in the next contact's first cycles at full strength — a force step of α·v the hand
+  /// feels as a jolt (the largest high-frequency force of the teleoperation simulation's palpation,
+  /// after a late first contact: docs/haptics.md). Within a contact nothing changes: every deficit it
+  /// creates is dissipated in its cycle.
+  double payback_time = 0.2;
 };
 
 /// The passivity observer/controller for a force display of dimension `Dim`. Conventions: `f` is the
@@ -33,7 +41,8 @@ struct PassivityOptions {
 /// the environment absorbs from the operator is −f·v. The observer integrates it,
 /// E(n) = Σ −f(k)·v(k)·Δt (plus the damper's share); while E ≥ 0 the force passes unchanged, and when
 /// E would go negative the controller outputs f − α·v with α = −E/(|v|²·Δt) (≤ `max_damping`), which
-/// brings E back to zero. noexcept, allocation-free.
+/// brings E back to zero. A debt held through free space (`hold_in_free_space`) is paid back over
+/// `payback_time` at the next contact. noexcept, allocation-free.
 /// @tparam Dim force/velocity dimension (1, 3, 6)
 /// @see [HannafordRyu02]
 template <int Dim>
@@ -41,13 +50,16 @@ class PassivityController {
  public:
   using Vector = Eigen::Matrix<double, Dim, 1>;  ///< force or velocity
 
-  /// @param options cycle, damping cap, speed floor, leak
-  /// @throws InvalidInput for a non-positive period or damping cap, a negative speed floor or leak
+  /// @param options cycle, damping cap, speed floor, leak, free-space hold, payback horizon
+  /// @throws InvalidInput for a non-positive period or damping cap, a negative or non-finite speed
+  ///         floor, leak or payback horizon
   explicit PassivityController(PassivityOptions options = {}) : options_(options) {
     if (!(options.period > 0.0) || !std::isfinite(options.period)) throw InvalidInput("period", "must be positive and finite");
     if (!(options.max_damping > 0.0) || !std::isfinite(options.max_damping)) throw InvalidInput("max_damping", "must be positive and finite");
     if (!(options.min_speed >= 0.0) || !std::isfinite(options.min_speed)) throw InvalidInput("min_speed", "must be non-negative");
     if (!(options.energy_leak >= 0.0) || !std::isfinite(options.energy_leak)) throw InvalidInput("energy_leak", "must be non-negative");
+    if (!(options.payback_time >= 0.0) || !std::isfinite(options.payback_time)) throw InvalidInput("payback_time", "must be finite and non-negative");
+    horizon_ = std::max(options.period, options.payback_time);
     leak_ = std::exp(-options.energy_leak * options.period);
   }
 
@@ -62,6 +74,10 @@ class PassivityController {
     if (options_.hold_in_free_space && f.isZero(0.0)) {
       out.setZero();
       if (energy_ > 0.0) energy_ *= leak_;
+      if (energy_ < 0.0) {  // the contact's debt, held for the next one
+        held_ += energy_;
+        energy_ = 0.0;
+      }
       damping_ = 0.0;
       return core::Status::kOk;
     }
@@ -69,10 +85,24 @@ class PassivityController {
     double energy = (energy_ > 0.0 ? leak_ * energy_ : energy_) - f.dot(v) * dt;  // the observer, before the damper
     double alpha = 0.0;
     const double v2 = v.squaredNorm();
-    if (energy < 0.0 && v2 > options_.min_speed * options_.min_speed) alpha = -energy / (v2 * dt);
+    if (v2 > options_.min_speed * options_.min_speed) {
+      if (energy < 0.0) alpha = -energy / (v2 * dt);  // this cycle's deficit, at once
+      if (held_ < 0.0) alpha += -held_ / (v2 * horizon_);  // the held debt, over the horizon
+    }
     const bool capped = alpha > options_.max_damping;
     alpha = std::min(alpha, options_.max_damping);
-    energy += alpha * v2 * dt;  // what the damper dissipated
+    double dissipated = alpha * v2 * dt;  // pays this cycle's deficit first, then the held debt
+    if (energy < 0.0) {
+      const double paid = std::min(dissipated, -energy);
+      energy += paid;
+      dissipated -= paid;
+    }
+    if (held_ < 0.0) {
+      const double paid = std::min(dissipated, -held_);
+      held_ += paid;
+      dissipated -= paid;
+    }
+    energy += dissipated;
     out = f - alpha * v;
     energy_ = energy;
     damping_ = alpha;
@@ -80,8 +110,11 @@ class PassivityController {
     return capped ? core::Status::kThresholdReached : core::Status::kOk;
   }
 
-  /// The observed energy E [J] (≥ 0 while the environment is passive or the damper keeps up).
-  [[nodiscard]] double energy() const noexcept { return energy_; }
+  /// The observed energy E [J] (≥ 0 while the environment is passive or the damper keeps up), a
+  /// debt held from an earlier contact included.
+  [[nodiscard]] double energy() const noexcept { return energy_ + held_; }
+  /// The part of `energy()` that is a debt held from an earlier contact, being paid back [J] (≤ 0).
+  [[nodiscard]] double heldDebt() const noexcept { return held_; }
   /// The damper's coefficient in the last cycle [N·s/m].
   [[nodiscard]] double damping() const noexcept { return damping_; }
   /// Energy the damper has dissipated since construction [J].
@@ -89,12 +122,15 @@ class PassivityController {
   /// Forgets the observed energy (e.g. at re-clutch).
   void reset() noexcept {
     energy_ = 0.0;
+    held_ = 0.0;
     damping_ = 0.0;
   }
 
  private:
   PassivityOptions options_;
   double leak_ = 1.0;
+  double horizon_ = 0.2;  // max(period, payback_time)
+  double held_ = 0.0;     // a debt held through free space (≤ 0)
   double energy_ = 0.0, damping_ = 0.0, dissipated_ = 0.0;
 };
 
