@@ -83,13 +83,13 @@ class PassivityController {
     }
     const double dt = options_.period;
     double energy = (energy_ > 0.0 ? leak_ * energy_ : energy_) - f.dot(v) * dt;  // the observer, before the damper
-    double alpha = 0.0;
+    double alpha = 0.0, alpha_now = 0.0;
     const double v2 = v.squaredNorm();
     if (v2 > options_.min_speed * options_.min_speed) {
-      if (energy < 0.0) alpha = -energy / (v2 * dt);  // this cycle's deficit, at once
-      if (held_ < 0.0) alpha += -held_ / (v2 * horizon_);  // the held debt, over the horizon
+      if (energy < 0.0) alpha_now = -energy / (v2 * dt);                // this cycle's deficit, at once
+      alpha = alpha_now + (held_ < 0.0 ? -held_ / (v2 * horizon_) : 0.0);  // plus the held debt, over the horizon
     }
-    const bool capped = alpha > options_.max_damping;
+    const bool capped = alpha_now > options_.max_damping;  // this cycle stays active (a held debt only waits)
     alpha = std::min(alpha, options_.max_damping);
     double dissipated = alpha * v2 * dt;  // pays this cycle's deficit first, then the held debt
     if (energy < 0.0) {
