@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -93,6 +94,29 @@ void BM_AdaptiveContactCycle(benchmark::State& state) {
   fulcrum::bench::reportAllocations(state, call);
 }
 BENCHMARK(BM_AdaptiveContactCycle);
+
+// One passivity cycle (3-D) while a debt held through free space is being paid back: the observer,
+// this cycle's damper and the held debt's, over a 1 Hz loading and unloading of a delayed spring.
+void BM_PassivityCycle(benchmark::State& state) {
+  PassivityController<3> pc;
+  PassivityController<3>::Vector out;
+  for (int k = 0; k < 100; ++k) (void)pc.filter(Eigen::Vector3d(3.0, 0, 0), Eigen::Vector3d(0.05, 0, 0), out);
+  (void)pc.filter(Eigen::Vector3d::Zero(), Eigen::Vector3d(-0.05, 0, 0), out);  // free space: held
+  std::vector<Eigen::Vector3d> f(1000), v(1000);  // one period, precomputed: the loop times the filter only
+  for (int k = 0; k < 1000; ++k) {
+    f[k] = Eigen::Vector3d(-8.0 * std::sin(6.283e-3 * k - 0.3), 0, 0);
+    v[k] = Eigen::Vector3d(0.05 * std::cos(6.283e-3 * k), 0, 0);
+  }
+  std::size_t k = 0;
+  auto call = [&] {
+    benchmark::DoNotOptimize(pc.filter(f[k], v[k], out));
+    benchmark::DoNotOptimize(out);
+    k = k + 1 == f.size() ? 0 : k + 1;
+  };
+  for (auto _ : state) call();
+  fulcrum::bench::reportAllocations(state, call);
+}
+BENCHMARK(BM_PassivityCycle);
 
 struct Packet {
   std::uint64_t stamp;
