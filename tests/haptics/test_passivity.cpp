@@ -114,7 +114,7 @@ TEST(Passivity, AHeldDebtIsPaidBackOverTheHorizon) {
   EXPECT_NEAR(spread.energy(), 1.0 * kV * kDt + debt * (1.0 - kDt / 0.2), 1e-15);
   EXPECT_EQ(at_once.damping(), at_once_options.max_damping);  // at once: the capped damper, a step
   EXPECT_LT(out_once(0), -3.0);                                // −1 − 50·0.05 = −3.5 N
-  EXPECT_GT(out(0), -1.3);                                     // −1 − 4.9·0.05: 0.25 N of damping
+  EXPECT_GT(out(0), -1.3);                                     // −1 − 5·0.05: 0.25 N of damping
   double before = spread.energy();
   for (int i = 1; i < 1000; ++i) {  // 1 s = 5 T of loading: the held debt decays to e⁻⁵ of itself
     ASSERT_EQ(spread.filter(V(-1.0), V(kV), out), Status::kOk);
