@@ -95,16 +95,15 @@ void BM_AdaptiveContactCycle(benchmark::State& state) {
 }
 BENCHMARK(BM_AdaptiveContactCycle);
 
-// One passivity cycle (3-D) while a debt held through free space is being paid back: the observer,
-// this cycle's damper and the held debt's, over a 1 Hz loading and unloading of a delayed spring.
+// One passivity cycle (3-D) over 1 Hz presses of a spring rendered late (its force lags the motion,
+// so each contact ends with a debt), free space between them: the observer, the cycle's damper, the
+// debt held through free space and paid back at the next press.
 void BM_PassivityCycle(benchmark::State& state) {
   PassivityController<3> pc;
   PassivityController<3>::Vector out;
-  for (int k = 0; k < 100; ++k) (void)pc.filter(Eigen::Vector3d(3.0, 0, 0), Eigen::Vector3d(0.05, 0, 0), out);
-  (void)pc.filter(Eigen::Vector3d::Zero(), Eigen::Vector3d(-0.05, 0, 0), out);  // free space: held
   std::vector<Eigen::Vector3d> f(1000), v(1000);  // one period, precomputed: the loop times the filter only
   for (int k = 0; k < 1000; ++k) {
-    f[k] = Eigen::Vector3d(-8.0 * std::sin(6.283e-3 * k - 0.3), 0, 0);
+    f[k] = Eigen::Vector3d(-8.0 * std::max(0.0, std::sin(6.283e-3 * k - 0.3)), 0, 0);
     v[k] = Eigen::Vector3d(0.05 * std::cos(6.283e-3 * k), 0, 0);
   }
   std::size_t k = 0;
